@@ -260,6 +260,16 @@ impl fmt::Display for CellError {
 
 impl std::error::Error for CellError {}
 
+/// `true` for a finite number above zero (NaN is not positive).
+fn positive(x: f64) -> bool {
+    x.is_finite() && x > 0.0
+}
+
+/// `true` for a finite number at or above zero.
+fn non_negative(x: f64) -> bool {
+    x.is_finite() && x >= 0.0
+}
+
 impl Cell {
     /// Reads and validates a cell file.
     pub fn load(path: &Path) -> Result<Cell, CellError> {
@@ -306,10 +316,10 @@ impl Cell {
                  or '.', without a leading or trailing '/'"
             ));
         }
-        if !(self.table.size[0] > 0.0 && self.table.size[1] > 0.0) {
+        if !(positive(self.table.size[0]) && positive(self.table.size[1])) {
             return bad(format!("table.size {:?} must be positive", self.table.size));
         }
-        if !(self.table.friction >= 0.0 && self.table.friction.is_finite()) {
+        if !non_negative(self.table.friction) {
             return bad(format!(
                 "table.friction {} must be ≥ 0",
                 self.table.friction
@@ -322,7 +332,7 @@ impl Cell {
             if ArmId::from_name(name).is_none() {
                 return bad(format!("arms.{name}: arms are named \"right\" or \"left\""));
             }
-            if !(arm.reach > 0.0 && arm.reach.is_finite()) {
+            if !positive(arm.reach) {
                 return bad(format!("arms.{name}.reach {} must be positive", arm.reach));
             }
             if !(1..=99).contains(&arm.priority) {
@@ -353,10 +363,11 @@ impl Cell {
             return bad("gripper.lift_height must be above gripper.grasp_height ≥ 0".into());
         }
         let cam = &self.camera;
-        if cam.size[0] == 0 || cam.size[1] == 0 || !(cam.rate > 0.0) || cam.latency < 0.0 {
+        if cam.size[0] == 0 || cam.size[1] == 0 || !positive(cam.rate) || !non_negative(cam.latency)
+        {
             return bad("camera.size, camera.rate must be positive, camera.latency ≥ 0".into());
         }
-        if !(self.block.radius > 0.0 && self.block.mass > 0.0) {
+        if !(positive(self.block.radius) && positive(self.block.mass)) {
             return bad("block.radius and block.mass must be positive".into());
         }
         let max_tools = rt_core::capacity::MAX_TOOLS;
@@ -380,7 +391,7 @@ impl Cell {
                     tool.segment_count()
                 ));
             }
-            if !(tool.width > 0.0) {
+            if !positive(tool.width) {
                 return bad(format!("tool {:?}: width must be positive", tool.name));
             }
             markers.push((format!("tool {:?}", tool.name), tool.marker));

@@ -181,6 +181,11 @@ fn service_name(name: &str) -> Result<ServiceName, BusError> {
 impl<S: iceoryx2::service::Service> Bus<S> {
     /// Opens the bus as node `name`, after removing the resources of dead nodes.
     ///
+    /// iceoryx2's default configuration also removes dead nodes when a node is created
+    /// (`global.node.cleanup_dead_nodes_on_creation`); corvid does it explicitly as well, so that a
+    /// site's iceoryx2 config file cannot turn it off, and so that [`Bus::startup_cleanup`] can
+    /// say what was removed.
+    ///
     /// Signals are left to the process (iceoryx2's own SIGINT/SIGTERM handler is off), so a
     /// program decides itself how it stops.
     pub fn open(name: &str) -> Result<Bus<S>, BusError> {

@@ -206,6 +206,13 @@ fn expected_duration(args: &BusArgs) -> Duration {
     Duration::from_micros(args.interval_us * (args.count + args.warmup)) + Duration::from_secs(15)
 }
 
+/// `true` when nothing more can come: the sender exited and the queue has been quiet for a while
+/// (a dropped last sample must not stall the benchmark), or the deadline passed.
+fn sender_done(child: &mut Child, quiet_since: Instant, deadline: Instant) -> bool {
+    let exited = matches!(child.try_wait(), Ok(Some(_)));
+    (exited && quiet_since.elapsed() > Duration::from_millis(200)) || Instant::now() > deadline
+}
+
 fn finish(mut child: Child, what: &str) -> Result<(), Box<dyn std::error::Error>> {
     let status = child.wait()?;
     if !status.success() {
@@ -227,23 +234,25 @@ fn recv_iceoryx2<M: Message>(
     );
     // The QoS of the real state topics (history 1, safe overflow).
     let mut sub = bus.subscriber(&Topic::<M>::new(&name, Qos::STATE))?;
-    let child = spawn_peer(args, "iceoryx2", size, &name, stamp)?;
+    let mut child = spawn_peer(args, "iceoryx2", size, &name, stamp)?;
     let total = args.count + args.warmup;
     let mut lat = Vec::with_capacity(args.count as usize);
     let deadline = Instant::now() + expected_duration(args);
-    let mut got = 0u64;
-    while got < total {
+    let mut last_seq = 0u64;
+    let mut quiet_since = Instant::now();
+    while last_seq < total {
         match sub.recv()? {
             Some(m) => {
                 let now = monotonic_ns();
-                got += 1;
+                quiet_since = Instant::now();
+                last_seq = m.seq();
                 if m.seq() > args.warmup {
                     lat.push(now.saturating_sub(m.stamp_ns()));
                 }
             }
             None => {
-                if Instant::now() > deadline {
-                    return Err(format!("iceoryx2: received {got} of {total} messages").into());
+                if sender_done(&mut child, quiet_since, deadline) {
+                    break; // the last samples were dropped: report what came
                 }
                 std::hint::spin_loop();
             }
@@ -266,16 +275,18 @@ fn recv_udp(
         sock.set_read_timeout(Some(Duration::from_millis(100)))?;
     }
     let target = sock.local_addr()?.to_string();
-    let child = spawn_peer(args, "udp", size, &target, "publish")?;
+    let mut child = spawn_peer(args, "udp", size, &target, "publish")?;
     let total = args.count + args.warmup;
     let mut buf = vec![0u8; size.bytes().max(16)];
     let mut lat = Vec::with_capacity(args.count as usize);
     let deadline = Instant::now() + expected_duration(args);
     let mut last_seq = 0;
+    let mut quiet_since = Instant::now();
     while last_seq < total {
         match sock.recv(&mut buf) {
             Ok(n) if n >= 16 => {
                 let now = monotonic_ns();
+                quiet_since = Instant::now();
                 let seq = u64::from_le_bytes(buf[..8].try_into()?);
                 let stamp = u64::from_le_bytes(buf[8..16].try_into()?);
                 last_seq = seq;
@@ -288,9 +299,8 @@ fn recv_udp(
                 if e.kind() == std::io::ErrorKind::WouldBlock
                     || e.kind() == std::io::ErrorKind::TimedOut =>
             {
-                if Instant::now() > deadline {
-                    // Loopback UDP may drop under load; measure what arrived.
-                    break;
+                if sender_done(&mut child, quiet_since, deadline) {
+                    break; // loopback UDP may drop under load: report what came
                 }
                 std::hint::spin_loop();
             }
@@ -325,7 +335,7 @@ fn recv_crossbeam<M: Message>(args: &BusArgs) -> Vec<u64> {
         match rx.try_recv() {
             Ok(m) => {
                 let now = monotonic_ns();
-                got += 1;
+                got = m.seq();
                 if m.seq() > args.warmup {
                     lat.push(now.saturating_sub(m.stamp_ns()));
                 }
@@ -392,17 +402,18 @@ pub fn run(args: &BusArgs) -> CmdResult {
         kernel.trim()
     );
     println!(
-        "{:<18} {:<10} {:>6} {:>7} {:>8} {:>8} {:>8} {:>8} {:>9}",
-        "transport", "message", "bytes", "N", "p50", "p90", "p99", "p99.9", "max"
+        "{:<18} {:<10} {:>6} {:>7} {:>6} {:>8} {:>8} {:>8} {:>8} {:>9}",
+        "transport", "message", "bytes", "N", "lost", "p50", "p90", "p99", "p99.9", "max"
     );
     for c in &cases {
         let s = c.summary;
         println!(
-            "{:<18} {:<10} {:>6} {:>7} {:>8} {:>8} {:>8} {:>8} {:>9}",
+            "{:<18} {:<10} {:>6} {:>7} {:>6} {:>8} {:>8} {:>8} {:>8} {:>9}",
             c.transport,
             c.size.name(),
             c.size.bytes(),
             s.n,
+            args.count.saturating_sub(s.n as u64),
             s.p50,
             s.p90,
             s.p99,
@@ -438,7 +449,12 @@ pub fn run(args: &BusArgs) -> CmdResult {
     if args.json {
         let all: Vec<_> = cases
             .iter()
-            .map(|c| json!({"transport": c.transport, "message": c.size.name(), "bytes": c.size.bytes(), "summary": c.summary}))
+            .map(|c| {
+                json!({
+                    "transport": c.transport, "message": c.size.name(), "bytes": c.size.bytes(),
+                    "lost": args.count.saturating_sub(c.summary.n as u64), "summary": c.summary,
+                })
+            })
             .collect();
         println!(
             "{}",

@@ -21,12 +21,13 @@ pub struct Summary {
     pub max: u64,
 }
 
-/// Nearest-rank percentile of sorted samples.
-fn rank(sorted: &[u64], p: f64) -> u64 {
+/// Nearest-rank percentile of sorted samples; `per_mille` is the percentile times ten (integer
+/// arithmetic: `0.999 * 1000.0` is not 999 in floating point).
+fn rank(sorted: &[u64], per_mille: usize) -> u64 {
     if sorted.is_empty() {
         return 0;
     }
-    let idx = ((p / 100.0) * sorted.len() as f64).ceil() as usize;
+    let idx = (per_mille * sorted.len()).div_ceil(1000);
     sorted[idx.clamp(1, sorted.len()) - 1]
 }
 
@@ -36,10 +37,10 @@ pub fn summarize(samples: &mut [u64]) -> Summary {
     Summary {
         n: samples.len(),
         min: samples.first().copied().unwrap_or(0),
-        p50: rank(samples, 50.0),
-        p90: rank(samples, 90.0),
-        p99: rank(samples, 99.0),
-        p999: rank(samples, 99.9),
+        p50: rank(samples, 500),
+        p90: rank(samples, 900),
+        p99: rank(samples, 990),
+        p999: rank(samples, 999),
         max: samples.last().copied().unwrap_or(0),
     }
 }

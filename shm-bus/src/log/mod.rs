@@ -75,8 +75,8 @@ pub struct FrameRecord<'a> {
     pub seq: u64,
     /// The message's monotonic stamp (ns).
     pub stamp_ns: u64,
-    /// postcard of the message.
-    #[serde(borrow)]
+    /// postcard of the message (as bytes: one length and a copy, not a sequence of `u8`s).
+    #[serde(borrow, with = "serde_bytes")]
     pub payload: &'a [u8],
 }
 
@@ -113,6 +113,7 @@ pub struct RecordedFrame {
     /// The frame's header.
     pub header: FrameHeader,
     /// The pixels, or empty.
+    #[serde(with = "serde_bytes")]
     pub pixels: Vec<u8>,
 }
 
