@@ -283,6 +283,23 @@ fn bad_logs_give_clear_errors_and_a_non_zero_exit() {
     bytes[victim.offset as usize + 10] ^= 0x40;
     let flipped = dir.join("flipped.log");
     std::fs::write(&flipped, &bytes).unwrap();
+
+    // The same log as if written by a build with other wire types (its schema hash differs).
+    let mut foreign = std::fs::read(&out).unwrap();
+    foreign[12..20].copy_from_slice(&0x0123_4567_89ab_cdefu64.to_le_bytes());
+    let other = dir.join("other-schema.log");
+    std::fs::write(&other, &foreign).unwrap();
+    let res = Command::new(CORVID)
+        .args(["log", "stats"])
+        .arg(&other)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert_eq!(res.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("other wire types") && err.contains("0123456789abcdef"),
+        "{err}"
+    );
     let out = Command::new(CORVID)
         .args(["log", "stats"])
         .arg(&flipped)

@@ -44,7 +44,7 @@ pub struct KeyPoint {
     pub side: u8,
     /// Explicit padding: keeps the layout free of implicit padding bytes.
     #[cfg_attr(feature = "serde", serde(skip))]
-    pub _pad: [u8; 6],
+    pub pad: [u8; 6],
 }
 
 // SAFETY: `#[repr(C)]` of plain fields with explicit padding; every bit pattern is valid.
@@ -71,7 +71,7 @@ pub struct ToolModel {
     pub tip_segment: u8,
     /// Explicit padding.
     #[cfg_attr(feature = "serde", serde(skip))]
-    pub _pad: [u8; 7],
+    pub pad: [u8; 7],
 }
 
 // SAFETY: `#[repr(C)]` of plain fields with explicit padding.

@@ -44,10 +44,12 @@ impl<T: JsonSchema + Copy, const N: usize> JsonSchema for rt_core::FixedVec<T, N
     }
 }
 
-/// Builds an object schema from `(field name, field schema)` pairs, in order.
+/// Builds an object schema from `(field name, field schema)` pairs, in order. Fields named `pad`
+/// (explicit padding, `#[serde(skip)]` in every wire type) are left out.
 pub fn object_schema(title: &str, fields: &[(&str, Value)]) -> Value {
+    let fields: Vec<&(&str, Value)> = fields.iter().filter(|(n, _)| *n != "pad").collect();
     let mut props = serde_json::Map::new();
-    for (name, schema) in fields {
+    for (name, schema) in &fields {
         props.insert((*name).to_owned(), schema.clone());
     }
     let required: Vec<&str> = fields.iter().map(|(n, _)| *n).collect();
@@ -132,6 +134,25 @@ mod tests {
         keys_match::<rt_core::Segment>();
         keys_match::<rt_core::KeyPoint>();
         keys_match::<rt_core::ToolModel>();
+    }
+
+    #[test]
+    fn message_schemas_match_their_serde_form() {
+        use crate::wire::*;
+        keys_match::<ArmState>();
+        keys_match::<Scene>();
+        keys_match::<TrackedPose>();
+        keys_match::<SceneTool>();
+        keys_match::<WallPolyline>();
+        keys_match::<ToolModelMsg>();
+        keys_match::<PlanStep>();
+        keys_match::<Subtask>();
+        keys_match::<SubtaskStatus>();
+        keys_match::<Plan>();
+        keys_match::<LoopStats>();
+        keys_match::<PlanRequest>();
+        keys_match::<PlanReply>();
+        keys_match::<FrameHeader>();
     }
 
     #[test]

@@ -5,6 +5,9 @@
 //! iceoryx2 type name `corvid.<Name>@<layout id>` (see [`crate::schema`]). Every message starts
 //! with `seq` and `stamp_ns`, stamped by the publisher.
 //!
+//! Fields named `pad` are explicit padding: part of the layout (and so of the layout id through
+//! size and alignment), but not of the serialised form or the JSON Schema.
+//!
 //! Enumerations travel as `u8` codes with typed getters; flags as `u8`/bit sets. The wrong way
 //! and the right way for a shared-memory field:
 //!
@@ -215,6 +218,7 @@ wire_message! {
         /// Index of the held tool in the cell's tool list, or [`NO_TOOL`].
         pub held_tool: u8,
         /// Explicit padding.
+        #[serde(skip)]
         pub pad: [u8; 5],
     }
 }
@@ -250,6 +254,7 @@ wire_struct! {
         /// [`track`] code.
         pub state: u8,
         /// Explicit padding.
+        #[serde(skip)]
         pub pad: [u8; 7],
     }
 }
@@ -271,6 +276,7 @@ wire_struct! {
         /// [`ArmId`] code of the arm holding it, or [`rt_core::NO_ARM`].
         pub holder: u8,
         /// Explicit padding.
+        #[serde(skip)]
         pub pad: [u8; 6],
     }
 }
@@ -315,6 +321,7 @@ wire_message! {
         /// Index of the tool in the cell's tool list.
         pub tool: u8,
         /// Explicit padding.
+        #[serde(skip)]
         pub pad: [u8; 7],
         /// The model (tool frame).
         pub model: ToolModel,
@@ -335,6 +342,7 @@ wire_struct! {
         /// [`GoalKind`] code.
         pub goal_kind: u8,
         /// Explicit padding.
+        #[serde(skip)]
         pub pad: [u8; 3],
         /// Goal pose where the goal kind needs one (`Point`, `Handover`).
         pub goal: Pose2,
@@ -372,6 +380,7 @@ wire_message! {
         /// Index of the step in the plan.
         pub step_index: u32,
         /// Explicit padding.
+        #[serde(skip)]
         pub pad: u32,
         /// What to do.
         pub step: PlanStep,
@@ -436,6 +445,7 @@ wire_message! {
         /// [`failure`] code.
         pub reason: u8,
         /// Explicit padding.
+        #[serde(skip)]
         pub pad: [u8; 5],
     }
 }
@@ -456,6 +466,7 @@ wire_message! {
         /// [`plan_source`] code.
         pub source: u8,
         /// Explicit padding.
+        #[serde(skip)]
         pub pad: [u8; 3],
         /// The motion functions in order.
         pub steps: FixedVec<PlanStep, MAX_PLAN_STEPS>,
@@ -480,6 +491,7 @@ wire_message! {
         /// [`ArmId`] code.
         pub arm: u8,
         /// Explicit padding.
+        #[serde(skip)]
         pub pad: [u8; 7],
     }
 }
@@ -493,6 +505,7 @@ wire_message! {
         /// Request id (non-zero).
         pub id: u32,
         /// Explicit padding.
+        #[serde(skip)]
         pub pad: u32,
         /// The instruction, e.g. "push the block to the target".
         pub instruction: Text<TEXT_CAPACITY>,
@@ -519,6 +532,7 @@ wire_message! {
         /// [`reply_status`] code.
         pub status: u8,
         /// Explicit padding.
+        #[serde(skip)]
         pub pad: [u8; 3],
         /// The plan (empty unless the status is OK).
         pub plan: Plan,
