@@ -14,6 +14,20 @@ use shm_bus::{IpcBus, Topics};
 
 const CORVID: &str = env!("CARGO_BIN_EXE_corvid");
 
+/// Runs `corvid ARGS…` to completion.
+fn corvid(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    Command::new(CORVID).args(args).output().unwrap()
+}
+
+/// Asserts a successful exit, showing stderr otherwise.
+fn assert_ok(out: &std::process::Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("corvid-cli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -188,23 +202,16 @@ fn a_log_cut_short_is_reported_torn_and_exports_all_complete_frames() {
     assert_eq!(json["torn_tail"]["bytes"], 5);
 
     let csv = dir.join("csv");
-    let exp = Command::new(CORVID)
-        .args(["log", "export"])
-        .arg(&torn)
-        .arg("--csv")
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        exp.status.success(),
-        "{}",
-        String::from_utf8_lossy(&exp.stderr)
-    );
+    assert_ok(&corvid(&[
+        "log".as_ref(),
+        "export".as_ref(),
+        torn.as_ref(),
+        "--csv".as_ref(),
+        csv.as_ref(),
+    ]));
     let states = frames[..kept]
         .iter()
-        .filter(|f| {
-            LogReader::open(&torn).unwrap().topic(f.topic).unwrap().kind == TopicKind::ArmState
-        })
+        .filter(|f| reader.topic(f.topic).unwrap().kind == TopicKind::ArmState)
         .count();
     let text = std::fs::read_to_string(csv.join("arm.right.state.csv")).unwrap();
     let mut lines = text.lines();
@@ -216,18 +223,13 @@ fn a_log_cut_short_is_reported_torn_and_exports_all_complete_frames() {
     assert_eq!(lines.count(), states);
 
     let mcap_path = dir.join("run.mcap");
-    let exp = Command::new(CORVID)
-        .args(["log", "export"])
-        .arg(&torn)
-        .arg("--mcap")
-        .arg(&mcap_path)
-        .output()
-        .unwrap();
-    assert!(
-        exp.status.success(),
-        "{}",
-        String::from_utf8_lossy(&exp.stderr)
-    );
+    assert_ok(&corvid(&[
+        "log".as_ref(),
+        "export".as_ref(),
+        torn.as_ref(),
+        "--mcap".as_ref(),
+        mcap_path.as_ref(),
+    ]));
     let bytes = std::fs::read(&mcap_path).unwrap();
     let mut count = 0;
     let mut topics = std::collections::BTreeSet::new();

@@ -171,6 +171,22 @@ impl<S: iceoryx2::service::Service> fmt::Debug for Bus<S> {
     }
 }
 
+/// Maps an iceoryx2 port-creation error to [`BusError::Port`] on `service`.
+fn port_error<E: fmt::Debug>(service: &str) -> impl FnOnce(E) -> BusError + '_ {
+    move |e| BusError::Port {
+        service: service.to_owned(),
+        detail: format!("{e:?}"),
+    }
+}
+
+/// Maps an iceoryx2 service-open error to [`BusError::Open`] on `service`.
+fn open_error<E: fmt::Debug>(service: &str) -> impl FnOnce(E) -> BusError + '_ {
+    move |e| BusError::Open {
+        service: service.to_owned(),
+        detail: format!("{e:?}"),
+    }
+}
+
 fn service_name(name: &str) -> Result<ServiceName, BusError> {
     ServiceName::new(name).map_err(|_| BusError::InvalidName {
         name: name.to_owned(),
@@ -228,10 +244,7 @@ impl<S: iceoryx2::service::Service> Bus<S> {
         let port = service
             .publisher_builder()
             .create()
-            .map_err(|e| BusError::Port {
-                service: topic.name.clone(),
-                detail: format!("{e:?}"),
-            })?;
+            .map_err(port_error(&topic.name))?;
         Ok(Publisher {
             port,
             service,
@@ -257,10 +270,7 @@ impl<S: iceoryx2::service::Service> Bus<S> {
             .subscriber_builder()
             .buffer_size(buffer.max(1))
             .create()
-            .map_err(|e| BusError::Port {
-                service: topic.name.clone(),
-                detail: format!("{e:?}"),
-            })?;
+            .map_err(port_error(&topic.name))?;
         Ok(Subscriber {
             port,
             service,
@@ -322,10 +332,7 @@ impl<S: iceoryx2::service::Service> Bus<S> {
             .history_size(1)
             .enable_safe_overflow(true)
             .open_or_create()
-            .map_err(|e| BusError::Open {
-                service: topic.name.clone(),
-                detail: format!("{e:?}"),
-            })
+            .map_err(open_error(&topic.name))
     }
 
     /// The camera publisher (one per cell).
@@ -336,10 +343,7 @@ impl<S: iceoryx2::service::Service> Bus<S> {
             .initial_max_slice_len(topic.max_bytes)
             .allocation_strategy(AllocationStrategy::Static)
             .create()
-            .map_err(|e| BusError::Port {
-                service: topic.name.clone(),
-                detail: format!("{e:?}"),
-            })?;
+            .map_err(port_error(&topic.name))?;
         Ok(FramePublisher {
             port,
             max_bytes: topic.max_bytes,
@@ -354,10 +358,7 @@ impl<S: iceoryx2::service::Service> Bus<S> {
             .subscriber_builder()
             .buffer_size(4)
             .create()
-            .map_err(|e| BusError::Port {
-                service: topic.name.clone(),
-                detail: format!("{e:?}"),
-            })?;
+            .map_err(port_error(&topic.name))?;
         Ok(FrameSubscriber { port, service })
     }
 
@@ -377,10 +378,7 @@ impl<S: iceoryx2::service::Service> Bus<S> {
             .max_response_buffer_size(4)
             .enable_safe_overflow_for_requests(false)
             .open_or_create()
-            .map_err(|e| BusError::Open {
-                service: topic.name.clone(),
-                detail: format!("{e:?}"),
-            })
+            .map_err(open_error(&topic.name))
     }
 
     /// A client of a request-response service.
@@ -392,10 +390,7 @@ impl<S: iceoryx2::service::Service> Bus<S> {
         let port = service
             .client_builder()
             .create()
-            .map_err(|e| BusError::Port {
-                service: topic.name.clone(),
-                detail: format!("{e:?}"),
-            })?;
+            .map_err(port_error(&topic.name))?;
         Ok(Client {
             port,
             name: topic.name.clone(),
@@ -412,10 +407,7 @@ impl<S: iceoryx2::service::Service> Bus<S> {
         let port = service
             .server_builder()
             .create()
-            .map_err(|e| BusError::Port {
-                service: topic.name.clone(),
-                detail: format!("{e:?}"),
-            })?;
+            .map_err(port_error(&topic.name))?;
         Ok(Server { port, seq: 0 })
     }
 }
