@@ -22,8 +22,11 @@ pub mod capacity;
 pub mod fixed;
 pub mod geometry;
 pub mod ids;
+pub mod kinematics;
+pub mod math;
 pub mod motion;
 pub mod plain;
+pub mod rng;
 pub mod tool_model;
 
 pub use fixed::{CapacityError, FixedVec};
