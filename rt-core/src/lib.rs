@@ -23,6 +23,7 @@ pub mod fixed;
 pub mod geometry;
 pub mod ids;
 pub mod kinematics;
+pub mod limiter;
 pub mod math;
 pub mod motion;
 pub mod plain;
