@@ -118,8 +118,8 @@ enum BenchCommand {
     BusPeer(bench::bus::PeerArgs),
     /// The hard loop's timing (not built yet: issue #6).
     Loop,
-    /// The jerk limiter against Ruckig (not built yet: issue #4).
-    Limiter,
+    /// The jerk limiter against Ruckig on seeded cases, and its per-cycle cost.
+    Limiter(bench::limiter::LimiterArgs),
     /// Camera frame → servo command (not built yet: issue #10).
     E2e,
     /// Every benchmark (not built yet: issue #10).
@@ -163,7 +163,7 @@ fn main() -> ExitCode {
             BenchCommand::Bus(args) => bench::bus::run(&args),
             BenchCommand::BusPeer(args) => bench::bus::peer(&args),
             BenchCommand::Loop => return not_built("bench loop", 6),
-            BenchCommand::Limiter => return not_built("bench limiter", 4),
+            BenchCommand::Limiter(args) => bench::limiter::run(&args),
             BenchCommand::E2e => return not_built("bench e2e", 10),
             BenchCommand::All => return not_built("bench all", 10),
         },

@@ -323,6 +323,7 @@ fn commands_that_are_not_built_say_so_and_exit_2() {
         vec!["replay", "x.log"],
         vec!["experiments", "--quick"],
         vec!["bench", "loop"],
+        vec!["bench", "e2e"],
         vec!["run", "--cell", "deploy/cell.toml"],
     ] {
         let out = Command::new(CORVID).args(&args).output().unwrap();
@@ -423,4 +424,37 @@ fn ctrl_c_stops_the_recorder_with_a_clean_synced_log() {
     let mut reader = LogReader::open(&out).unwrap();
     assert_eq!(reader.read_all().unwrap().len(), 200);
     assert_eq!(reader.torn_tail(), None);
+}
+
+#[test]
+fn bench_limiter_prints_the_promised_keys() {
+    let out = Command::new(CORVID)
+        .args([
+            "bench", "limiter", "--cases", "5", "--cycles", "500", "--json",
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    for key in [
+        "duration_ratio_p50",
+        "duration_ratio_max",
+        "max_violation",
+        "settle_rate",
+        "update_p99_ns",
+    ] {
+        assert!(json[key].is_number(), "{key}: {json}");
+    }
+    // The figures themselves, on a handful of cases: optimal and within limits.
+    assert!(
+        (json["duration_ratio_max"].as_f64().unwrap() - 1.0).abs() < 1e-6,
+        "{json}"
+    );
+    assert!(json["max_violation"].as_f64().unwrap() <= 1e-9, "{json}");
+    assert_eq!(json["settle_rate"].as_f64().unwrap(), 1.0, "{json}");
 }

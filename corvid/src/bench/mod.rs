@@ -2,6 +2,7 @@
 //! VM, so what is reported is percentiles and ratios measured side by side in one run).
 
 pub mod bus;
+pub mod limiter;
 pub mod stats;
 
 /// Pins the calling thread to `cpu`; `false` (and a note) when the machine has no such CPU.

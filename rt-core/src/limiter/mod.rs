@@ -21,7 +21,7 @@
 
 mod profile;
 
-pub use profile::{Kin, Limits, Profile, plan};
+pub use profile::{Kin, Limits, Profile, plan, stretch};
 
 use crate::math::abs;
 
@@ -68,6 +68,7 @@ pub struct JerkLimiter<const N: usize> {
     limits: [Limits; N],
     state: [Kin; N],
     dt: f64,
+    sync: bool,
 }
 
 impl<const N: usize> JerkLimiter<N> {
@@ -82,7 +83,20 @@ impl<const N: usize> JerkLimiter<N> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(LimiterError::BadCycle);
         }
-        Ok(JerkLimiter { limits, state, dt })
+        Ok(JerkLimiter {
+            limits,
+            state,
+            dt,
+            sync: false,
+        })
+    }
+
+    /// Time synchronisation: every joint is stretched to finish with the slowest, so the joints
+    /// move together (a straight line in joint space for rest-to-rest moves). A joint for which no
+    /// stretched profile exists keeps its time-optimal one. Off by default.
+    pub fn with_sync(mut self, sync: bool) -> Self {
+        self.sync = sync;
+        self
     }
 
     /// The current state.
@@ -95,38 +109,50 @@ impl<const N: usize> JerkLimiter<N> {
         self.state = state;
     }
 
-    /// The time-optimal profile of each joint toward `target` from the current state, in the
-    /// target's moving frame.
+    /// The profile each joint follows toward `target` from the current state, in the target's
+    /// moving frame: time-optimal, or stretched to the slowest joint with synchronisation on.
     pub fn plan(&self, target: &[JointTarget; N]) -> [Profile; N] {
-        core::array::from_fn(|i| {
+        let mut profiles: [Profile; N] = core::array::from_fn(|i| {
             let (k, t, l) = (self.state[i], target[i], self.limits[i]);
             let rel = Kin {
                 p: k.p - t.p,
                 v: k.v - t.v,
                 a: k.a,
             };
-            plan(rel, -l.vmax - t.v, l.vmax - t.v, l.amax, l.jmax)
-        })
+            if abs(rel.p) <= SETTLE_P && abs(rel.v) <= SETTLE_V && abs(rel.a) <= SETTLE_A {
+                Profile::default() // on the target: stay on it
+            } else {
+                plan(rel, -l.vmax - t.v, l.vmax - t.v, l.amax, l.jmax)
+            }
+        });
+        if self.sync {
+            let slowest = profiles
+                .iter()
+                .map(|p| p.duration)
+                .filter(|d| d.is_finite())
+                .fold(0.0, f64::max);
+            for (i, prof) in profiles.iter_mut().enumerate() {
+                if prof.duration > 0.0 && prof.duration < slowest - 1e-9 {
+                    let (t, l) = (target[i], self.limits[i]);
+                    let range = (-l.vmax - t.v, l.vmax - t.v);
+                    if let Some(p) = stretch(prof.start, slowest, range.0, range.1, l.amax, l.jmax)
+                    {
+                        *prof = p;
+                    }
+                }
+            }
+        }
+        profiles
     }
 
     /// One cycle toward `target`: returns the state `dt` later.
     pub fn update(&mut self, target: &[JointTarget; N]) -> &[Kin; N] {
         let dt = self.dt;
-        for i in 0..N {
-            let (k, t, l) = (self.state[i], target[i], self.limits[i]);
-            let rel = Kin {
-                p: k.p - t.p,
-                v: k.v - t.v,
-                a: k.a,
-            };
-            let next = if abs(rel.p) <= SETTLE_P && abs(rel.v) <= SETTLE_V && abs(rel.a) <= SETTLE_A
-            {
-                Kin::default() // on the target: stay on it
-            } else {
-                plan(rel, -l.vmax - t.v, l.vmax - t.v, l.amax, l.jmax).at(dt)
-            };
+        let profiles = self.plan(target);
+        for ((k, t), prof) in self.state.iter_mut().zip(target).zip(&profiles) {
+            let next = prof.at(dt);
             // Back to absolute: the target has moved on by t.v · dt.
-            self.state[i] = Kin {
+            *k = Kin {
                 p: next.p + t.p + t.v * dt,
                 v: next.v + t.v,
                 a: next.a,

@@ -14,7 +14,7 @@
 //! `S(vp)`, must equal the distance to the target. `S` is continuous but not monotone (square-root
 //! cusps where a phase turns round, smooth extrema elsewhere), so the solver splits the `vp` axis
 //! at the points where the closed forms change, samples each piece, refines every sign change with
-//! the Illinois method, and keeps the fastest root — or cruises at a velocity bound when the
+//! bracketed regula falsi (Anderson–Björck), and keeps the fastest root — or cruises at a velocity bound when the
 //! target is farther than any root reaches.
 
 use crate::math::{abs, sqrt};
@@ -40,7 +40,7 @@ pub(crate) struct Seg {
 #[inline]
 pub(crate) fn advance(k: Kin, j: f64, t: f64) -> Kin {
     Kin {
-        p: k.p + t * (k.v + t * (0.5 * k.a + t * (j / 6.0))),
+        p: k.p + t * (k.v + t * (0.5 * k.a + t * (j * (1.0 / 6.0)))),
         v: k.v + t * (k.a + t * 0.5 * j),
         a: k.a + t * j,
     }
@@ -57,18 +57,27 @@ fn velocity_change(v0: f64, a0: f64, v1: f64, amax: f64, j: f64) -> [Seg; 3] {
         (-1.0, -v0, -a0, -v1)
     };
     let dv = v1 - v0;
+    let inv_j = 1.0 / j;
     let segs = if a0 <= amax {
         let peak = sqrt((j * dv + 0.5 * a0 * a0).max(0.0));
         if peak <= amax {
-            [(j, (peak - a0) / j), (0.0, 0.0), (-j, peak / j)]
+            [(j, (peak - a0) * inv_j), (0.0, 0.0), (-j, peak * inv_j)]
         } else {
-            let hold = (dv - (2.0 * amax * amax - a0 * a0) / (2.0 * j)) / amax;
-            [(j, (amax - a0) / j), (0.0, hold.max(0.0)), (-j, amax / j)]
+            let hold = (dv - (2.0 * amax * amax - a0 * a0) * 0.5 * inv_j) / amax;
+            [
+                (j, (amax - a0) * inv_j),
+                (0.0, hold.max(0.0)),
+                (-j, amax * inv_j),
+            ]
         }
     } else {
         // Starting above the acceleration limit: come down to it first.
-        let hold = (dv - a0 * a0 / (2.0 * j)) / amax;
-        [(-j, (a0 - amax) / j), (0.0, hold.max(0.0)), (-j, amax / j)]
+        let hold = (dv - a0 * a0 * 0.5 * inv_j) / amax;
+        [
+            (-j, (a0 - amax) * inv_j),
+            (0.0, hold.max(0.0)),
+            (-j, amax * inv_j),
+        ]
     };
     segs.map(|(jerk, dur)| Seg {
         jerk: s * jerk,
@@ -78,7 +87,7 @@ fn velocity_change(v0: f64, a0: f64, v1: f64, amax: f64, j: f64) -> [Seg; 3] {
 
 /// Phases A and C through peak velocity `vp` (no cruise): segments, distance covered, duration.
 #[inline]
-fn through(start: Kin, vp: f64, amax: f64, j: f64) -> ([Seg; 6], f64, f64) {
+pub(crate) fn through(start: Kin, vp: f64, amax: f64, j: f64) -> ([Seg; 6], f64, f64) {
     let a = velocity_change(start.v, start.a, vp, amax, j);
     let c = velocity_change(vp, 0.0, 0.0, amax, j);
     let segs = [a[0], a[1], a[2], c[0], c[1], c[2]];
@@ -104,7 +113,7 @@ fn through(start: Kin, vp: f64, amax: f64, j: f64) -> ([Seg; 6], f64, f64) {
 /// time-optimally to `(0, 0)`. Ruckig's UDUD profiles whose middle acceleration is not zero: the
 /// velocity does not turn round, but the distance covered differs from the direct change's.
 #[inline]
-fn via_dip(start: Kin, dip: f64, amax: f64, j: f64) -> ([Seg; 4], f64, f64) {
+pub(crate) fn via_dip(start: Kin, dip: f64, amax: f64, j: f64) -> ([Seg; 4], f64, f64) {
     let first = Seg {
         jerk: if dip >= start.a { j } else { -j },
         dur: abs(dip - start.a) / j,
@@ -127,6 +136,76 @@ fn via_dip(start: Kin, dip: f64, amax: f64, j: f64) -> ([Seg; 4], f64, f64) {
         t += s.dur;
     }
     (segs, k.p, t)
+}
+
+/// Distance and duration of the time-optimal change from `(v0, a0)` to `(v1, 0)`, without
+/// building segments (the hot path of the root search; same formulas as [`velocity_change`]).
+#[inline(always)]
+fn velocity_change_pt(v0: f64, a0: f64, v1: f64, amax: f64, j: f64, inv_j: f64) -> (f64, f64) {
+    let v_ramp = v0 + a0 * abs(a0) * 0.5 * inv_j;
+    let (s, v0s, a0s, v1s) = if v1 >= v_ramp {
+        (1.0, v0, a0, v1)
+    } else {
+        (-1.0, -v0, -a0, -v1)
+    };
+    let dv = v1s - v0s;
+    let (ja, t1, th, t3) = if a0s <= amax {
+        let peak = sqrt((j * dv + 0.5 * a0s * a0s).max(0.0));
+        if peak <= amax {
+            (j, ((peak - a0s) * inv_j).max(0.0), 0.0, peak * inv_j)
+        } else {
+            let hold = (dv - (2.0 * amax * amax - a0s * a0s) * 0.5 * inv_j) / amax;
+            (
+                j,
+                ((amax - a0s) * inv_j).max(0.0),
+                hold.max(0.0),
+                amax * inv_j,
+            )
+        }
+    } else {
+        let hold = (dv - a0s * a0s * 0.5 * inv_j) / amax;
+        (
+            -j,
+            ((a0s - amax) * inv_j).max(0.0),
+            hold.max(0.0),
+            amax * inv_j,
+        )
+    };
+    // Integrate in the mirrored frame (s = ±1 flips velocity, acceleration and distance).
+    let mut p = t1 * (v0s + t1 * (0.5 * a0s + t1 * (ja * (1.0 / 6.0))));
+    let mut v = v0s + t1 * (a0s + t1 * 0.5 * ja);
+    let a = a0s + t1 * ja;
+    p += th * (v + th * 0.5 * a);
+    v += a * th;
+    p += t3 * (v + t3 * (0.5 * a - t3 * (j * (1.0 / 6.0))));
+    (s * p, t1 + th + t3)
+}
+
+/// Distance and duration of phases A and C through peak `vp` (see [`through`]).
+#[inline(always)]
+pub(crate) fn through_pt(start: Kin, vp: f64, amax: f64, j: f64) -> (f64, f64) {
+    let inv_j = 1.0 / j;
+    let (pa, ta) = velocity_change_pt(start.v, start.a, vp, amax, j, inv_j);
+    // Phase C from (vp, 0) to rest is symmetric: its mean velocity is vp / 2.
+    let avp = abs(vp);
+    let tc = if avp * j <= amax * amax {
+        2.0 * sqrt(avp * inv_j)
+    } else {
+        avp / amax + amax * inv_j
+    };
+    (pa + 0.5 * vp * tc, ta + tc)
+}
+
+/// Distance and duration of the dip profile (see [`via_dip`]), without building segments.
+#[inline(always)]
+pub(crate) fn via_dip_pt(start: Kin, dip: f64, amax: f64, j: f64) -> (f64, f64) {
+    let inv_j = 1.0 / j;
+    let jr = if dip >= start.a { j } else { -j };
+    let t1 = abs(dip - start.a) * inv_j;
+    let p1 = t1 * (start.v + t1 * (0.5 * start.a + t1 * (jr * (1.0 / 6.0))));
+    let v1 = start.v + t1 * (start.a + t1 * 0.5 * jr);
+    let (p2, t2) = velocity_change_pt(v1, dip, 0.0, amax, j, inv_j);
+    (p1 + p2, t1 + t2)
 }
 
 /// A planned profile: start state (relative to the target), seven segments, total duration.
@@ -192,7 +271,7 @@ pub struct Limits {
 }
 
 /// Points per piece of the `vp` axis at which `S` is sampled for sign changes.
-const SAMPLES_PER_PIECE: usize = 3;
+const SAMPLES_PER_PIECE: usize = 2;
 /// Most pieces: the breakpoints below plus the two bounds.
 const MAX_BREAKS: usize = 10;
 
@@ -200,7 +279,7 @@ const MAX_BREAKS: usize = 10;
 /// cruise velocities within `[vlo, vhi]` (the joint's limits shifted by the target's velocity).
 pub fn plan(start: Kin, vlo: f64, vhi: f64, amax: f64, j: f64) -> Profile {
     let d = -start.p;
-    let f = |vp: f64| through(start, vp, amax, j).1 - d;
+    let f = |vp: f64| through_pt(start, vp, amax, j).0 - d;
 
     // Breakpoints of the closed forms, clamped to the cruise range.
     let vz = start.v + start.a * abs(start.a) / (2.0 * j);
@@ -227,16 +306,18 @@ pub fn plan(start: Kin, vlo: f64, vhi: f64, amax: f64, j: f64) -> Profile {
 
     let mut best: Option<(f64, f64)> = None; // (duration, vp)
     let mut consider = |vp: f64| {
-        let (_, _, t) = through(start, vp, amax, j);
+        let t = through_pt(start, vp, amax, j).1;
         if best.is_none_or(|(bt, _)| t < bt) {
             best = Some((t, vp));
         }
     };
     let mut prev_v = br[0];
     let mut prev_f = f(prev_v);
+    let f_lo = prev_f; // S(vlo) − d: reused for the cruise below
     if prev_f == 0.0 {
         consider(prev_v);
     }
+    let mut f_hi = prev_f;
     for w in 0..n - 1 {
         let (lo, hi) = (br[w], br[w + 1]);
         if hi - lo <= 0.0 {
@@ -253,11 +334,15 @@ pub fn plan(start: Kin, vlo: f64, vhi: f64, amax: f64, j: f64) -> Profile {
             prev_v = v;
             prev_f = fv;
         }
+        f_hi = prev_f;
     }
-    // The dip family, over the whole acceleration range.
-    let g = |dip: f64| via_dip(start, dip, amax, j).1 - d;
+    // The dip family, over the whole acceleration range. Its profiles never turn the velocity
+    // round, so they can only win where the best peak-velocity root does not either: its peak
+    // lies between the velocity reached by ramping the acceleration to zero and the target's.
+    let g = |dip: f64| via_dip_pt(start, dip, amax, j).0 - d;
     let mut best_dip: Option<(f64, f64)> = None;
-    {
+    let monotone = best.is_none_or(|(_, vp)| vp >= vz.min(0.0) && vp <= vz.max(0.0));
+    if monotone {
         let mut consider_dip = |dip: f64| {
             let (segs, _, t) = via_dip(start, dip, amax, j);
             let within = dip_within(start, &segs, vlo, vhi);
@@ -265,43 +350,73 @@ pub fn plan(start: Kin, vlo: f64, vhi: f64, amax: f64, j: f64) -> Profile {
                 best_dip = Some((t, dip));
             }
         };
-        const DIP_SAMPLES: usize = 8;
-        let mut prev_x = -amax;
-        let mut prev_g = g(prev_x);
-        for s in 1..=DIP_SAMPLES {
-            let x = -amax + 2.0 * amax * s as f64 / DIP_SAMPLES as f64;
-            let gx = g(x);
-            if gx == 0.0 {
-                consider_dip(x);
-            } else if prev_g * gx < 0.0 {
-                consider_dip(illinois(&g, prev_x, prev_g, x, gx));
+        // The dip lies between the start's acceleration (the direct change) and zero (a pause
+        // at zero acceleration, which the peak-velocity family already covers).
+        const DIP_SAMPLES: usize = 4;
+        let (lo, hi) = (start.a.min(0.0), start.a.max(0.0));
+        if hi > lo {
+            let mut prev_x = lo;
+            let mut prev_g = g(prev_x);
+            for s in 1..=DIP_SAMPLES {
+                let x = lo + (hi - lo) * s as f64 / DIP_SAMPLES as f64;
+                let gx = g(x);
+                if gx == 0.0 {
+                    consider_dip(x);
+                } else if prev_g * gx < 0.0 {
+                    consider_dip(illinois(&g, prev_x, prev_g, x, gx));
+                }
+                prev_x = x;
+                prev_g = gx;
             }
-            prev_x = x;
-            prev_g = gx;
+        }
+    }
+    // Safety net: nothing found although the target can be reached (a piece held two roots
+    // between its samples): scan densely. Rare; costs time, never correctness.
+    if best.is_none() && best_dip.is_none() && vlo < 0.0 && vhi > 0.0 && f_lo * f_hi > 0.0 {
+        const DENSE: usize = 48;
+        let mut prev_v = vlo;
+        let mut prev_f = f_lo;
+        for s in 1..=DENSE {
+            let v = vlo + (vhi - vlo) * s as f64 / DENSE as f64;
+            let fv = f(v);
+            if prev_f * fv <= 0.0 {
+                let root = if fv == 0.0 {
+                    v
+                } else {
+                    illinois(&f, prev_v, prev_f, v, fv)
+                };
+                let t = through_pt(start, root, amax, j).1;
+                if best.is_none_or(|(bt, _)| t < bt) {
+                    best = Some((t, root));
+                }
+            }
+            prev_v = v;
+            prev_f = fv;
         }
     }
     // Cruise at a bound when even the fastest peak falls short.
+    // S(bound) − d is known from the scan; only a bound the target lies beyond is evaluated.
     let mut cruise: Option<(f64, f64, f64)> = None; // (duration, vp, cruise time)
-    for vb in [vhi, vlo] {
-        if vb == 0.0 {
+    for (vb, fb) in [(vhi, f_hi), (vlo, f_lo)] {
+        let tc = -fb / vb;
+        if vb == 0.0 || tc <= 0.0 {
             continue;
         }
-        let (_, s, t) = through(start, vb, amax, j);
-        let tc = (d - s) / vb;
-        if tc > 0.0 && cruise.is_none_or(|(ct, _, _)| t + tc < ct) {
+        let t = through_pt(start, vb, amax, j).1;
+        if cruise.is_none_or(|(ct, _, _)| t + tc < ct) {
             cruise = Some((t + tc, vb, tc));
         }
     }
-    let (vp, tc) = match (best, cruise) {
+    let (vp, tc, t_peak) = match (best, cruise) {
         (Some((t, vp)), Some((ct, cv, tc))) => {
             if ct < t {
-                (cv, tc)
+                (cv, tc, ct)
             } else {
-                (vp, 0.0)
+                (vp, 0.0, t)
             }
         }
-        (Some((_, vp)), None) => (vp, 0.0),
-        (None, Some((_, cv, tc))) => (cv, tc),
+        (Some((t, vp)), None) => (vp, 0.0, t),
+        (None, Some((ct, cv, tc))) => (cv, tc, ct),
         // The target runs away faster than the limit allows: chase at the bound for ever.
         (None, None) => {
             let vb = if d >= 0.0 { vhi } else { vlo };
@@ -324,7 +439,6 @@ pub fn plan(start: Kin, vlo: f64, vhi: f64, amax: f64, j: f64) -> Profile {
             };
         }
     };
-    let t_peak = through(start, vp, amax, j).2 + tc;
     if let Some((t_dip, dip)) = best_dip
         && t_dip < t_peak
     {
@@ -359,6 +473,75 @@ pub fn plan(start: Kin, vlo: f64, vhi: f64, amax: f64, j: f64) -> Profile {
     }
 }
 
+/// A profile of exactly `duration` (longer than the time-optimal one) from `start` to the target:
+/// a lower peak velocity held for longer. `None` when the peak-velocity family has none (the
+/// joint then runs on its own time-optimal profile).
+pub fn stretch(
+    start: Kin,
+    duration: f64,
+    vlo: f64,
+    vhi: f64,
+    amax: f64,
+    j: f64,
+) -> Option<Profile> {
+    let d = -start.p;
+    // Distance covered with peak vp, cruising for whatever time is left, minus the distance due.
+    let h = |vp: f64| {
+        let (s, t) = through_pt(start, vp, amax, j);
+        s + vp * (duration - t) - d
+    };
+    let side = if d >= 0.0 { vhi } else { vlo };
+    if side == 0.0 {
+        return None;
+    }
+    // From the bound toward zero the profile slows down; look for where it fits exactly. The
+    // joint's own velocity is a grid point too (the closed forms change there).
+    const STEPS: usize = 8;
+    let mut grid = [0.0; STEPS + 1];
+    for (s, g) in grid.iter_mut().enumerate().take(STEPS) {
+        *g = side * (1.0 - s as f64 / STEPS as f64);
+    }
+    grid[STEPS] = if start.v * side > 0.0 && abs(start.v) < abs(side) {
+        start.v
+    } else {
+        side * 0.5 / STEPS as f64
+    };
+    grid.sort_unstable_by(|a, b| abs(*b).total_cmp(&abs(*a)));
+    let mut prev_v = grid[0];
+    let mut prev_h = h(prev_v);
+    for &v in grid[1..].iter().chain(core::iter::once(&(side * 1e-9))) {
+        let hv = h(v);
+        if prev_h * hv <= 0.0 {
+            let vp = if hv == 0.0 {
+                v
+            } else {
+                illinois(&h, prev_v, prev_h, v, hv)
+            };
+            let (segs, _, t) = through(start, vp, amax, j);
+            let tc = duration - t;
+            if tc >= 0.0 {
+                return Some(Profile {
+                    start,
+                    segs: [
+                        segs[0],
+                        segs[1],
+                        segs[2],
+                        Seg { jerk: 0.0, dur: tc },
+                        segs[3],
+                        segs[4],
+                        segs[5],
+                    ],
+                    duration: t + tc,
+                });
+            }
+            // A root whose cruise would be negative: not a profile; keep looking.
+        }
+        prev_v = v;
+        prev_h = hv;
+    }
+    None
+}
+
 /// `true` when a dip profile keeps the velocity within `[vlo, vhi]` (it is monotone after the
 /// first ramp, so the first ramp's extreme and its end are what can leave the range).
 fn dip_within(start: Kin, segs: &[Seg; 4], vlo: f64, vhi: f64) -> bool {
@@ -381,8 +564,8 @@ fn dip_within(start: Kin, segs: &[Seg; 4], vlo: f64, vhi: f64) -> bool {
     true
 }
 
-/// A root of `f` in `[a, b]` where `f(a)` and `f(b)` differ in sign (Illinois regula falsi:
-/// superlinear, never leaves the bracket).
+/// A root of `f` in `[a, b]` where `f(a)` and `f(b)` differ in sign (regula falsi with the
+/// Anderson–Björck modification: superlinear, never leaves the bracket).
 fn illinois(f: &impl Fn(f64) -> f64, mut a: f64, mut fa: f64, mut b: f64, mut fb: f64) -> f64 {
     for _ in 0..80 {
         let mut c = b - fb * (b - a) / (fb - fa);
@@ -390,18 +573,23 @@ fn illinois(f: &impl Fn(f64) -> f64, mut a: f64, mut fa: f64, mut b: f64, mut fb
             c = 0.5 * (a + b);
         }
         let fc = f(c);
-        if fc == 0.0 {
+        // 1e-12 rad of distance left over is far below anything a joint resolves (and the
+        // streamed loop re-plans from the exact state every cycle).
+        if abs(fc) <= 1e-12 {
             return c;
         }
         if fc * fb < 0.0 {
             a = b;
             fa = fb;
         } else {
-            fa *= 0.5; // the retained end's value is halved: no one-sided stagnation
+            // Anderson–Björck: scale the retained end's value so the next secant lands across
+            // the root (halving, as Illinois does, when the ratio says nothing useful).
+            let m = 1.0 - fc / fb;
+            fa *= if m > 0.0 { m } else { 0.5 };
         }
         b = c;
         fb = fc;
-        if abs(b - a) <= 4.0 * f64::EPSILON * (1.0 + abs(b)) {
+        if abs(b - a) <= 1e-13 * (1.0 + abs(b)) {
             break;
         }
     }

@@ -167,3 +167,90 @@ fn bad_limits_are_refused() {
         Some(LimiterError::BadCycle)
     );
 }
+
+#[test]
+fn stretched_profiles_take_exactly_the_time_asked_and_stay_within_limits() {
+    let mut rng = SplitMix64::new(9);
+    let (mut asked, mut found) = (0, 0);
+    while asked < 5000 {
+        let l = limits(&mut rng);
+        let start = Kin {
+            p: rng.range(-3.0, 3.0),
+            v: rng.range(-l.vmax, l.vmax) * 0.3,
+            a: 0.0,
+        };
+        let opt = plan(start, -l.vmax, l.vmax, l.amax, l.jmax);
+        let want = opt.duration * rng.range(1.01, 3.0);
+        asked += 1;
+        let Some(p) = stretch(start, want, -l.vmax, l.vmax, l.amax, l.jmax) else {
+            continue;
+        };
+        found += 1;
+        assert!((p.duration - want).abs() < 1e-9);
+        let end = p.at(p.duration - 1e-13);
+        assert!(end.p.abs() < 1e-8 && end.v.abs() < 1e-8, "{end:?}");
+        let (vm, am) = p.extremes();
+        assert!(vm <= l.vmax * (1.0 + 1e-9) && am <= l.amax * (1.0 + 1e-9));
+    }
+    assert!(found * 10 > asked * 9, "{found} of {asked} stretched");
+}
+
+#[test]
+fn synchronised_joints_arrive_together() {
+    let mut rng = SplitMix64::new(13);
+    for _ in 0..50 {
+        let l: [Limits; 6] = core::array::from_fn(|_| limits(&mut rng));
+        let target: [JointTarget; 6] = core::array::from_fn(|_| JointTarget {
+            p: rng.range(-2.0, 2.0),
+            v: 0.0,
+        });
+        let mut lim = JerkLimiter::new(l, [Kin::default(); 6], 0.002)
+            .unwrap()
+            .with_sync(true);
+        let d = lim.plan(&target).map(|p| p.duration);
+        let slowest = d.iter().copied().fold(0.0, f64::max);
+        for di in d {
+            assert!((di - slowest).abs() < 1e-9, "{d:?}");
+        }
+        // Streamed, every joint reaches its target in the same cycle.
+        let mut arrived = [usize::MAX; 6];
+        for cycle in 0..20_000 {
+            let s = *lim.update(&target);
+            for i in 0..6 {
+                if arrived[i] == usize::MAX && s[i].p == target[i].p && s[i].v == 0.0 {
+                    arrived[i] = cycle;
+                }
+                assert!(s[i].v.abs() <= l[i].vmax * (1.0 + 1e-9));
+                assert!(s[i].a.abs() <= l[i].amax * (1.0 + 1e-9));
+            }
+            if arrived.iter().all(|&a| a != usize::MAX) {
+                break;
+            }
+        }
+        let (lo, hi) = (arrived.iter().min().unwrap(), arrived.iter().max().unwrap());
+        assert!(hi - lo <= 1, "arrivals {arrived:?}");
+    }
+}
+
+#[test]
+fn the_lean_evaluator_agrees_with_the_segment_builder() {
+    let mut rng = SplitMix64::new(21);
+    for _ in 0..100_000 {
+        let l = limits(&mut rng);
+        let start = Kin {
+            p: 0.0,
+            v: rng.range(-l.vmax, l.vmax),
+            a: rng.range(-l.amax, l.amax) * 1.2,
+        };
+        let vp = rng.range(-l.vmax, l.vmax);
+        let (_, s, t) = profile::through(start, vp, l.amax, l.jmax);
+        let (s2, t2) = profile::through_pt(start, vp, l.amax, l.jmax);
+        assert!((s - s2).abs() <= 1e-12 * (1.0 + s.abs()), "{s} vs {s2}");
+        assert!((t - t2).abs() <= 1e-12 * (1.0 + t), "{t} vs {t2}");
+        let dip = rng.range(-l.amax, l.amax);
+        let (_, s, t) = profile::via_dip(start, dip, l.amax, l.jmax);
+        let (s2, t2) = profile::via_dip_pt(start, dip, l.amax, l.jmax);
+        assert!((s - s2).abs() <= 1e-12 * (1.0 + s.abs()), "{s} vs {s2}");
+        assert!((t - t2).abs() <= 1e-12 * (1.0 + t), "{t} vs {t2}");
+    }
+}

@@ -1,0 +1,64 @@
+//! The limiter's and the kinematics' per-cycle paths allocate nothing (counting allocator).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use rt_core::kinematics::{SingularityMargins, UrModel};
+use rt_core::limiter::{JerkLimiter, JointTarget, Kin, Limits};
+
+struct Counting;
+thread_local! {
+    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+}
+// SAFETY: forwards to the system allocator; only counts calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as ours.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as ours.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocs() -> u64 {
+    ALLOCS.with(|c| c.get())
+}
+
+#[test]
+fn limiter_and_ik_cycles_allocate_nothing() {
+    let l = Limits {
+        vmax: 1.0,
+        amax: 3.0,
+        jmax: 30.0,
+    };
+    let dh = UrModel::Ur3e.dh();
+    let margins = SingularityMargins::default();
+    let q0 = [0.2, -1.4, 1.5, -1.7, -1.57, 0.3];
+    let mut lim = JerkLimiter::new([l; 6], q0.map(|p| Kin { p, v: 0.0, a: 0.0 }), 0.002)
+        .unwrap()
+        .with_sync(true);
+    let before = allocs();
+    let mut q = q0;
+    for cycle in 0..10_000 {
+        // A target that moves every cycle (a circle in joint space) and jumps now and then.
+        let t = cycle as f64 * 0.002;
+        let jump = if cycle % 997 == 0 { 0.3 } else { 0.0 };
+        let target: [JointTarget; 6] = core::array::from_fn(|i| JointTarget {
+            p: q0[i] + 0.2 * (t + i as f64).sin() + jump,
+            v: 0.2 * (t + i as f64).cos(),
+        });
+        let s = lim.update(&target);
+        for i in 0..6 {
+            q[i] = s[i].p;
+        }
+        let flange = dh.forward(&q);
+        let back = dh.inverse_nearest(&flange, &q, &margins);
+        assert!(back.is_ok() || cycle > 0);
+    }
+    assert_eq!(allocs() - before, 0);
+}
