@@ -49,6 +49,46 @@ pub struct Cell {
     /// Static walls (pockets, slots).
     #[serde(default)]
     pub walls: Vec<Wall>,
+    /// The safety envelope. Required to move a real robot (`corvid run` refuses without it).
+    #[serde(default)]
+    pub safety: Option<Safety>,
+    /// Joint motion limits of the jerk limiter.
+    #[serde(default)]
+    pub motion: Option<Motion>,
+}
+
+/// `[safety]`: the envelope every servo command passes (rt-core's `safety::Envelope`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Safety {
+    /// Lowest joint positions (rad).
+    pub joint_min: [f64; 6],
+    /// Highest joint positions (rad).
+    pub joint_max: [f64; 6],
+    /// Highest joint speeds (rad/s).
+    pub joint_speed_max: [f64; 6],
+    /// TCP workspace box in the table frame: lower corner x, y, z (m).
+    pub workspace_min: [f64; 3],
+    /// TCP workspace box in the table frame: upper corner x, y, z (m).
+    pub workspace_max: [f64; 3],
+    /// Lowest TCP height above the table (m).
+    pub min_height: f64,
+    /// Highest TCP speed (m/s).
+    pub tcp_speed_max: f64,
+    /// Inputs (scene, subtask) older than this make the arm hold (s).
+    pub stale_after: f64,
+}
+
+/// `[motion]`: per-joint limits of the jerk limiter (below the envelope's speed limits).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motion {
+    /// Joint velocity limits (rad/s).
+    pub joint_velocity: [f64; 6],
+    /// Joint acceleration limits (rad/s²).
+    pub joint_acceleration: [f64; 6],
+    /// Joint jerk limits (rad/s³).
+    pub joint_jerk: [f64; 6],
 }
 
 /// `[cell]`
@@ -129,6 +169,14 @@ pub struct Gripper {
     pub grasp_height: f64,
     /// TCP height for carrying a tool clear of the block (m).
     pub lift_height: f64,
+    /// The TCP (a held tool's grasp point) in the flange frame: x, y, z (m).
+    #[serde(default = "default_tcp_offset")]
+    pub tcp_offset: [f64; 3],
+}
+
+/// A parallel gripper's fingertips about 15 cm out from the flange.
+fn default_tcp_offset() -> [f64; 3] {
+    [0.0, 0.0, 0.15]
 }
 
 /// `[camera]`
@@ -300,6 +348,36 @@ impl Cell {
         self.arms.get(arm.name())
     }
 
+    /// The safety envelope's limits; an error naming the missing section when there is none.
+    pub fn envelope_limits(&self) -> Result<rt_core::safety::EnvelopeLimits, CellError> {
+        let s = self.safety.as_ref().ok_or_else(|| {
+            CellError::Invalid("the cell file has no [safety] section: no motion without it".into())
+        })?;
+        Ok(rt_core::safety::EnvelopeLimits {
+            joint_min: s.joint_min,
+            joint_max: s.joint_max,
+            joint_speed_max: s.joint_speed_max,
+            workspace_min: s.workspace_min,
+            workspace_max: s.workspace_max,
+            min_height: s.min_height,
+            tcp_speed_max: s.tcp_speed_max,
+            stale_after: s.stale_after,
+        })
+    }
+
+    /// The jerk limiter's per-joint limits; an error when there is no `[motion]` section.
+    pub fn limiter_limits(&self) -> Result<[rt_core::limiter::Limits; 6], CellError> {
+        let m = self
+            .motion
+            .as_ref()
+            .ok_or_else(|| CellError::Invalid("the cell file has no [motion] section".into()))?;
+        Ok(core::array::from_fn(|i| rt_core::limiter::Limits {
+            vmax: m.joint_velocity[i],
+            amax: m.joint_acceleration[i],
+            jmax: m.joint_jerk[i],
+        }))
+    }
+
     /// Checks what the types cannot: names, sizes, ranges, uniqueness.
     pub fn validate(&self) -> Result<(), CellError> {
         let bad = |m: String| Err(CellError::Invalid(m));
@@ -419,6 +497,59 @@ impl Cell {
                 ));
             }
         }
+        if let Some(sf) = &self.safety {
+            for j in 0..6 {
+                if !(sf.joint_min[j].is_finite()
+                    && sf.joint_max[j].is_finite()
+                    && sf.joint_min[j] < sf.joint_max[j])
+                {
+                    return bad(format!(
+                        "safety.joint_min/max of joint {j} must be finite, min < max"
+                    ));
+                }
+                if !positive(sf.joint_speed_max[j]) {
+                    return bad(format!(
+                        "safety.joint_speed_max of joint {j} must be positive"
+                    ));
+                }
+            }
+            for a in 0..3 {
+                if !(sf.workspace_min[a].is_finite()
+                    && sf.workspace_max[a].is_finite()
+                    && sf.workspace_min[a] < sf.workspace_max[a])
+                {
+                    return bad(format!(
+                        "safety.workspace_min/max axis {a} must be finite, min < max"
+                    ));
+                }
+            }
+            if !non_negative(sf.min_height)
+                || !positive(sf.tcp_speed_max)
+                || !positive(sf.stale_after)
+            {
+                return bad(
+                    "safety.min_height ≥ 0, safety.tcp_speed_max and safety.stale_after > 0".into(),
+                );
+            }
+        }
+        if let Some(m) = &self.motion {
+            for j in 0..6 {
+                if !(positive(m.joint_velocity[j])
+                    && positive(m.joint_acceleration[j])
+                    && positive(m.joint_jerk[j]))
+                {
+                    return bad(format!("motion limits of joint {j} must be positive"));
+                }
+                if let Some(sf) = &self.safety
+                    && m.joint_velocity[j] > sf.joint_speed_max[j]
+                {
+                    return bad(format!(
+                        "motion.joint_velocity of joint {j} exceeds safety.joint_speed_max: the \
+                         envelope would stop every fast move"
+                    ));
+                }
+            }
+        }
         Ok(())
     }
 }
@@ -438,6 +569,27 @@ mod tests {
             let sketch = Cell::load(&shared).unwrap();
             assert_eq!(sketch.cell.bus_prefix, deployed.cell.bus_prefix);
         }
+    }
+
+    #[test]
+    fn safety_and_motion_limits_come_from_the_cell_or_are_refused() {
+        let cell = Cell::from_toml_str(EXAMPLE_CELL).unwrap();
+        let env = cell.envelope_limits().unwrap();
+        assert!(env.min_height > 0.0 && env.stale_after > 0.0);
+        let lim = cell.limiter_limits().unwrap();
+        assert!(lim.iter().all(|l| l.vmax > 0.0 && l.jmax > l.amax));
+        assert_eq!(cell.gripper.tcp_offset, [0.0, 0.0, 0.15]);
+
+        let start = EXAMPLE_CELL.find("[safety]").unwrap();
+        let end = EXAMPLE_CELL.find("[motion]").unwrap();
+        let no_safety = format!("{}{}", &EXAMPLE_CELL[..start], &EXAMPLE_CELL[end..]);
+        let cell = Cell::from_toml_str(&no_safety).unwrap();
+        let e = cell.envelope_limits().unwrap_err().to_string();
+        assert!(e.contains("[safety]"), "{e}");
+
+        let too_fast = EXAMPLE_CELL.replacen("joint_velocity = [2.0", "joint_velocity = [9.0", 1);
+        let e = Cell::from_toml_str(&too_fast).unwrap_err().to_string();
+        assert!(e.contains("exceeds safety.joint_speed_max"), "{e}");
     }
 
     #[test]

@@ -28,6 +28,7 @@ pub mod math;
 pub mod motion;
 pub mod plain;
 pub mod rng;
+pub mod safety;
 pub mod tool_model;
 
 pub use fixed::{CapacityError, FixedVec};

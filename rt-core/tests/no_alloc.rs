@@ -3,8 +3,11 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use rt_core::Pose2;
+use rt_core::kinematics::planar::{ArmMount, ToolOffset};
 use rt_core::kinematics::{SingularityMargins, UrModel};
 use rt_core::limiter::{JerkLimiter, JointTarget, Kin, Limits};
+use rt_core::safety::{Envelope, EnvelopeInput, EnvelopeLimits};
 
 struct Counting;
 thread_local! {
@@ -30,7 +33,7 @@ fn allocs() -> u64 {
 }
 
 #[test]
-fn limiter_and_ik_cycles_allocate_nothing() {
+fn limiter_ik_and_envelope_cycles_allocate_nothing() {
     let l = Limits {
         vmax: 1.0,
         amax: 3.0,
@@ -42,8 +45,28 @@ fn limiter_and_ik_cycles_allocate_nothing() {
     let mut lim = JerkLimiter::new([l; 6], q0.map(|p| Kin { p, v: 0.0, a: 0.0 }), 0.002)
         .unwrap()
         .with_sync(true);
+    let mut envelope = Envelope::new(
+        EnvelopeLimits {
+            joint_min: [-7.0; 6],
+            joint_max: [7.0; 6],
+            joint_speed_max: [10.0; 6],
+            workspace_min: [-2.0; 3],
+            workspace_max: [2.0; 3],
+            min_height: -2.0,
+            tcp_speed_max: 10.0,
+            stale_after: 0.1,
+        },
+        dh,
+        ArmMount {
+            base: Pose2::new(0.4, -0.42, 0.0),
+        },
+        ToolOffset::NONE,
+        0.0,
+        q0,
+    );
     let before = allocs();
     let mut q = q0;
+    let mut passed = 0;
     for cycle in 0..10_000 {
         // A target that moves every cycle (a circle in joint space) and jumps now and then.
         let t = cycle as f64 * 0.002;
@@ -59,6 +82,13 @@ fn limiter_and_ik_cycles_allocate_nothing() {
         let flange = dh.forward(&q);
         let back = dh.inverse_nearest(&flange, &q, &margins);
         assert!(back.is_ok() || cycle > 0);
+        let out = envelope.step(&EnvelopeInput {
+            now: t,
+            input_time: t,
+            q,
+        });
+        passed += out.verdict.is_ok() as usize;
     }
     assert_eq!(allocs() - before, 0);
+    assert!(passed > 9_000, "{passed}");
 }
