@@ -417,26 +417,13 @@ pub fn plan(start: Kin, vlo: f64, vhi: f64, amax: f64, j: f64) -> Profile {
         }
         (Some((t, vp)), None) => (vp, 0.0, t),
         (None, Some((ct, cv, tc))) => (cv, tc, ct),
-        // The target runs away faster than the limit allows: chase at the bound for ever.
+        // The target runs away faster than the limit allows: chase at the bound for ever (the
+        // decelerating phase C never begins).
         (None, None) => {
             let vb = if d >= 0.0 { vhi } else { vlo };
-            let (segs, _, _) = through(start, vb, amax, j);
-            return Profile {
-                start,
-                segs: [
-                    segs[0],
-                    segs[1],
-                    segs[2],
-                    Seg {
-                        jerk: 0.0,
-                        dur: f64::INFINITY,
-                    },
-                    Seg::default(),
-                    Seg::default(),
-                    Seg::default(),
-                ],
-                duration: f64::INFINITY,
-            };
+            let mut p = peak_profile(start, vb, f64::INFINITY, amax, j);
+            p.segs[4..].fill(Seg::default());
+            return p;
         }
     };
     if let Some((t_dip, dip)) = best_dip
@@ -457,6 +444,11 @@ pub fn plan(start: Kin, vlo: f64, vhi: f64, amax: f64, j: f64) -> Profile {
             duration: t,
         };
     }
+    peak_profile(start, vp, tc, amax, j)
+}
+
+/// The profile through peak `vp` with a cruise of `tc` seconds there (∞: chase for ever).
+fn peak_profile(start: Kin, vp: f64, tc: f64, amax: f64, j: f64) -> Profile {
     let (segs, _, t) = through(start, vp, amax, j);
     Profile {
         start,
@@ -517,22 +509,9 @@ pub fn stretch(
             } else {
                 illinois(&h, prev_v, prev_h, v, hv)
             };
-            let (segs, _, t) = through(start, vp, amax, j);
-            let tc = duration - t;
+            let tc = duration - through_pt(start, vp, amax, j).1;
             if tc >= 0.0 {
-                return Some(Profile {
-                    start,
-                    segs: [
-                        segs[0],
-                        segs[1],
-                        segs[2],
-                        Seg { jerk: 0.0, dur: tc },
-                        segs[3],
-                        segs[4],
-                        segs[5],
-                    ],
-                    duration: t + tc,
-                });
+                return Some(peak_profile(start, vp, tc, amax, j));
             }
             // A root whose cruise would be negative: not a profile; keep looking.
         }
