@@ -95,6 +95,8 @@ const FIELDS: &[(&str, ValueType, FieldDirection)] = &[
     ("target_moment", Vector6d, Output),
     ("actual_q", Vector6d, Output),
     ("actual_qd", Vector6d, Output),
+    ("actual_qdd", Vector6d, Output),
+    ("actual_current_as_torque", Vector6d, Output),
     ("actual_current", Vector6d, Output),
     ("joint_control_output", Vector6d, Output),
     ("actual_TCP_pose", Vector6d, Output),

@@ -10,10 +10,12 @@
 //! Whether a package is a request or a reply depends on who sent it, so decoding takes the
 //! [`Direction`].
 
+pub mod client;
 pub mod codec;
 pub mod fields;
 pub mod recipe;
 
+pub use client::{DataView, RtdeClient, RtdeError};
 pub use codec::{CodecError, Direction, MAX_PACKAGE, Package, PackageType, Writer, decode};
 pub use fields::{FieldDirection, ValueType, lookup};
 pub use recipe::{Recipe, RecipeError, Value};

@@ -1,0 +1,204 @@
+//! A simulated UR controller that speaks UR's real protocols on loopback: RTDE (30004) now;
+//! the dashboard (29999) and script port (30003) arrive with the control-program emulation.
+//!
+//! One robot thread ticks at the persona's control rate (500 Hz e-Series, 125 Hz CB3) on an
+//! absolute schedule, advancing `timestamp` by exactly one period a tick. Every RTDE connection
+//! has its own thread; streaming connections send one data package every `decimation` ticks.
+
+mod robot;
+mod rtde_server;
+
+pub use robot::RobotState;
+
+use std::net::{IpAddr, SocketAddr, TcpListener};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use rt_core::kinematics::UrModel;
+
+/// Which controller is simulated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Persona {
+    /// UR3e on an e-Series controller: 500 Hz, software 5.x.
+    Ur3e,
+    /// UR3 on a CB3 controller: 125 Hz, software 3.x.
+    Ur3,
+}
+
+impl Persona {
+    /// Control rate (Hz).
+    pub fn control_hz(self) -> u32 {
+        match self {
+            Persona::Ur3e => 500,
+            Persona::Ur3 => 125,
+        }
+    }
+    /// The version the controller reports: major, minor, bugfix, build.
+    pub fn version(self) -> [u32; 4] {
+        match self {
+            Persona::Ur3e => [5, 15, 0, 118_600],
+            Persona::Ur3 => [3, 15, 8, 106_339],
+        }
+    }
+    /// The arm's kinematics.
+    pub fn model(self) -> UrModel {
+        match self {
+            Persona::Ur3e => UrModel::Ur3e,
+            Persona::Ur3 => UrModel::Ur3,
+        }
+    }
+    /// Parses `ur3e` / `ur3`.
+    pub fn parse(s: &str) -> Option<Persona> {
+        match s {
+            "ur3e" => Some(Persona::Ur3e),
+            "ur3" => Some(Persona::Ur3),
+            _ => None,
+        }
+    }
+}
+
+/// Where and what to simulate.
+#[derive(Clone, Debug)]
+pub struct ControllerOptions {
+    /// Address to bind (127.0.0.1 for the right arm, 127.0.0.2 for the left).
+    pub host: IpAddr,
+    /// The persona.
+    pub persona: Persona,
+    /// RTDE port (30004 on a real controller; 0 picks a free one, for tests).
+    pub rtde_port: u16,
+}
+
+/// State shared by the robot thread and the connections.
+pub(crate) struct Shared {
+    pub persona: Persona,
+    pub robot: Mutex<RobotState>,
+    /// Tick counter and its wake-up.
+    pub tick: Mutex<u64>,
+    pub ticked: Condvar,
+    pub stop: AtomicBool,
+    /// Owner connection of every input field that is set up (IN_USE across connections).
+    pub input_owners: Mutex<Vec<(String, u64)>>,
+    /// The robot's state at each of the last ticks, so a connection that wakes late still sends
+    /// every cycle's package (a real controller does).
+    pub history: Mutex<std::collections::VecDeque<(u64, RobotState)>>,
+    /// Bumped to drop every connection (fault injection).
+    pub generation: std::sync::atomic::AtomicU64,
+}
+
+/// Ticks of state kept for late connections (a quarter of a second at 500 Hz).
+pub(crate) const HISTORY: usize = 128;
+
+/// A running simulated controller; dropping it stops every thread.
+pub struct SimController {
+    shared: Arc<Shared>,
+    rtde_addr: SocketAddr,
+    threads: Vec<JoinHandle<()>>,
+}
+
+impl SimController {
+    /// Binds the ports and starts the robot and the listeners.
+    pub fn start(options: &ControllerOptions) -> std::io::Result<SimController> {
+        let listener = TcpListener::bind((options.host, options.rtde_port))?;
+        let rtde_addr = listener.local_addr()?;
+        let shared = Arc::new(Shared {
+            persona: options.persona,
+            robot: Mutex::new(RobotState::new(options.persona)),
+            tick: Mutex::new(0),
+            ticked: Condvar::new(),
+            stop: AtomicBool::new(false),
+            input_owners: Mutex::new(Vec::new()),
+            history: Mutex::new(std::collections::VecDeque::with_capacity(HISTORY)),
+            generation: std::sync::atomic::AtomicU64::new(0),
+        });
+        let mut threads = Vec::new();
+        let s = shared.clone();
+        threads.push(std::thread::spawn(move || robot_loop(&s)));
+        let s = shared.clone();
+        listener.set_nonblocking(true)?;
+        threads.push(std::thread::spawn(move || {
+            rtde_server::accept_loop(&s, listener);
+        }));
+        Ok(SimController {
+            shared,
+            rtde_addr,
+            threads,
+        })
+    }
+
+    /// The RTDE address actually bound.
+    pub fn rtde_addr(&self) -> SocketAddr {
+        self.rtde_addr
+    }
+
+    /// Runs `f` on the robot state (fault injection, inspection in tests).
+    pub fn with_robot<R>(&self, f: impl FnOnce(&mut RobotState) -> R) -> R {
+        f(&mut self.shared.robot.lock().expect("robot lock"))
+    }
+
+    /// Stalls the controller for `d`: its clock and its stream stand still (fault injection).
+    pub fn stall(&self, d: Duration) {
+        self.with_robot(|r| r.stalled_until = Some(Instant::now() + d));
+    }
+
+    /// Closes every RTDE connection (fault injection: a dropped link).
+    pub fn drop_connections(&self) {
+        self.shared.generation.fetch_add(1, Ordering::SeqCst);
+    }
+
+    /// Stops everything and waits for the threads.
+    pub fn stop(mut self) {
+        self.shutdown();
+    }
+
+    fn shutdown(&mut self) {
+        self.shared.stop.store(true, Ordering::SeqCst);
+        self.shared.ticked.notify_all();
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+    }
+}
+
+impl Drop for SimController {
+    fn drop(&mut self) {
+        self.shutdown();
+    }
+}
+
+/// The robot's clock: one tick per control period on an absolute schedule, so the stream keeps
+/// its rate however long a tick's work takes.
+fn robot_loop(shared: &Shared) {
+    let hz = shared.persona.control_hz();
+    let period = Duration::from_nanos(1_000_000_000 / hz as u64);
+    let start = Instant::now();
+    let (mut slot, mut tick): (u64, u64) = (0, 0);
+    while !shared.stop.load(Ordering::SeqCst) {
+        slot += 1;
+        let due = start + period * slot as u32;
+        let now = Instant::now();
+        if due > now {
+            std::thread::sleep(due - now);
+        }
+        let snapshot = {
+            let mut robot = shared.robot.lock().expect("robot lock");
+            if robot.stalled_until.is_some_and(|t| Instant::now() < t) {
+                continue; // a stalled controller neither advances nor sends
+            }
+            robot.stalled_until = None;
+            robot.tick(1.0 / hz as f64);
+            robot.clone()
+        };
+        tick += 1;
+        {
+            let mut h = shared.history.lock().expect("history lock");
+            if h.len() == HISTORY {
+                h.pop_front();
+            }
+            h.push_back((tick, snapshot));
+        }
+        *shared.tick.lock().expect("tick lock") = tick;
+        shared.ticked.notify_all();
+    }
+}
