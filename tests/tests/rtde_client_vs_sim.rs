@@ -57,7 +57,7 @@ fn ur3e_streams_500_hz_for_10_s_without_losing_a_package() {
         .recv_newest(Instant::now() + Duration::from_secs(1))
         .unwrap();
     assert_eq!(d.i32(2), Some(7));
-    assert_eq!(d.vec6(1).unwrap()[1], -1.5708);
+    assert_eq!(d.vec6(1).unwrap()[1], -core::f64::consts::FRAC_PI_2);
 }
 
 #[test]

@@ -357,7 +357,9 @@ impl RtdeClient {
     }
 }
 
-/// A controller's reply, owned (so the buffer can move on).
+/// A controller's reply, owned (so the buffer can move on). It lives for one call on the setup
+/// path; boxing the large variant would only add an allocation.
+#[allow(clippy::large_enum_variant)]
 enum Reply {
     Accepted(bool),
     Version([u32; 4]),

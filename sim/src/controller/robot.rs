@@ -49,7 +49,8 @@ pub struct RobotState {
 impl RobotState {
     /// A robot at home, powered, program stopped.
     pub fn new(persona: Persona) -> RobotState {
-        let home = [0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0];
+        use core::f64::consts::FRAC_PI_2 as H;
+        let home = [0.0, -H, H, -H, -H, 0.0];
         RobotState {
             dh: persona.model().dh(),
             time: 0.0,
