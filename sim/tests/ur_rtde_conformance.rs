@@ -26,14 +26,17 @@ fn controller(host: &str, persona: &str) -> Kill {
     // Wait until it accepts connections.
     let start = Instant::now();
     while std::net::TcpStream::connect((host, 30004)).is_err() {
-        assert!(start.elapsed() < Duration::from_secs(10), "corvid-sim on {host} did not come up");
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "corvid-sim on {host} did not come up"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     Kill(child)
 }
 
 #[test]
-fn ur_rtde_receive_interface_reads_both_simulated_arms() {
+fn ur_rtde_drives_both_simulated_arms() {
     if std::env::var_os("CORVID_SKIP_UR_RTDE").is_some() {
         eprintln!("SKIPPED on request (CORVID_SKIP_UR_RTDE): ur_rtde conformance");
         return;
@@ -48,11 +51,16 @@ fn ur_rtde_receive_interface_reads_both_simulated_arms() {
     );
     let _right = controller("127.0.0.1", "ur3e");
     let _left = controller("127.0.0.2", "ur3");
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/ur_rtde_receive.py");
-    let out = Command::new("python3").arg(script).output().expect("run python3");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    eprintln!("{stdout}{stderr}");
-    assert!(out.status.success(), "ur_rtde conformance failed:\n{stdout}{stderr}");
-    assert!(stdout.contains("all checks passed"));
+    for script in ["ur_rtde_receive.py", "ur_rtde_control.py"] {
+        let path = format!("{}/tests/peers/{script}", env!("CARGO_MANIFEST_DIR"));
+        let out = Command::new("python3")
+            .arg(&path)
+            .output()
+            .expect("run python3");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        eprintln!("{stdout}{stderr}");
+        assert!(out.status.success(), "{script} failed:\n{stdout}{stderr}");
+        assert!(stdout.contains("all checks passed"), "{script}");
+    }
 }

@@ -7,11 +7,10 @@ use arm_driver::rtde::{RecipeError, RtdeClient, RtdeError, Value};
 use sim::controller::{ControllerOptions, Persona, SimController};
 
 fn sim(persona: Persona) -> SimController {
-    SimController::start(&ControllerOptions {
-        host: IpAddr::V4(Ipv4Addr::LOCALHOST),
+    SimController::start(&ControllerOptions::ephemeral(
+        IpAddr::V4(Ipv4Addr::LOCALHOST),
         persona,
-        rtde_port: 0,
-    })
+    ))
     .expect("bind a free port")
 }
 

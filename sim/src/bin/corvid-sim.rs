@@ -1,7 +1,8 @@
 //! `corvid-sim`: simulated UR controllers on the real wire protocols.
 //!
 //! `corvid-sim controller --host 127.0.0.1 --persona ur3e` runs one controller alone (no world):
-//! RTDE on 30004 of that address, until SIGINT/SIGTERM. The full cell (`corvid-sim cell`, with
+//! RTDE on 30004, the dashboard on 29999 and the script port on 30003 of that address, until
+//! SIGINT/SIGTERM. The full cell (`corvid-sim cell`, with
 //! the world and the camera) comes with issue #7.
 
 use std::net::IpAddr;
@@ -36,6 +37,12 @@ enum Command {
         /// RTDE port.
         #[arg(long, default_value_t = 30004)]
         rtde_port: u16,
+        /// Dashboard port.
+        #[arg(long, default_value_t = 29999)]
+        dashboard_port: u16,
+        /// Script port.
+        #[arg(long, default_value_t = 30003)]
+        script_port: u16,
     },
     /// The whole simulated cell (not built yet: issue #7).
     Cell,
@@ -57,6 +64,8 @@ fn main() -> ExitCode {
             host,
             persona,
             rtde_port,
+            dashboard_port,
+            script_port,
         } => {
             let Some(persona) = Persona::parse(&persona) else {
                 eprintln!("corvid-sim: unknown persona {persona:?} (ur3e or ur3)");
@@ -72,6 +81,8 @@ fn main() -> ExitCode {
                 host,
                 persona,
                 rtde_port,
+                dashboard_port,
+                script_port,
             }) {
                 Ok(s) => s,
                 Err(e) => {
@@ -80,8 +91,10 @@ fn main() -> ExitCode {
                 }
             };
             println!(
-                "corvid-sim: {persona:?} controller, RTDE on {}",
-                sim.rtde_addr()
+                "corvid-sim: {persona:?} controller: RTDE {}, dashboard {}, script {}",
+                sim.rtde_addr(),
+                sim.dashboard_addr(),
+                sim.script_addr()
             );
             while !STOP.load(Ordering::SeqCst) {
                 std::thread::sleep(Duration::from_millis(20));

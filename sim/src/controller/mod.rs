@@ -1,12 +1,16 @@
-//! A simulated UR controller that speaks UR's real protocols on loopback: RTDE (30004) now;
-//! the dashboard (29999) and script port (30003) arrive with the control-program emulation.
+//! A simulated UR controller that speaks UR's real protocols on loopback: RTDE (30004), the
+//! dashboard (29999) and the script port (30003), where ur_rtde's control program is recognised
+//! and its register protocol run natively ([`program`]).
 //!
 //! One robot thread ticks at the persona's control rate (500 Hz e-Series, 125 Hz CB3) on an
 //! absolute schedule, advancing `timestamp` by exactly one period a tick. Every RTDE connection
 //! has its own thread; streaming connections send one data package every `decimation` ticks.
 
+mod dashboard;
+pub mod program;
 mod robot;
 mod rtde_server;
+mod script;
 
 pub use robot::RobotState;
 
@@ -68,6 +72,34 @@ pub struct ControllerOptions {
     pub persona: Persona,
     /// RTDE port (30004 on a real controller; 0 picks a free one, for tests).
     pub rtde_port: u16,
+    /// Dashboard port (29999 on a real controller; 0 picks a free one).
+    pub dashboard_port: u16,
+    /// Script port (30003 on a real controller; 0 picks a free one).
+    pub script_port: u16,
+}
+
+impl ControllerOptions {
+    /// UR's ports on `host`.
+    pub fn standard(host: IpAddr, persona: Persona) -> ControllerOptions {
+        ControllerOptions {
+            host,
+            persona,
+            rtde_port: 30004,
+            dashboard_port: 29999,
+            script_port: 30003,
+        }
+    }
+
+    /// Free ports picked by the system (tests that run side by side).
+    pub fn ephemeral(host: IpAddr, persona: Persona) -> ControllerOptions {
+        ControllerOptions {
+            host,
+            persona,
+            rtde_port: 0,
+            dashboard_port: 0,
+            script_port: 0,
+        }
+    }
 }
 
 /// State shared by the robot thread and the connections.
@@ -94,6 +126,8 @@ pub(crate) const HISTORY: usize = 128;
 pub struct SimController {
     shared: Arc<Shared>,
     rtde_addr: SocketAddr,
+    dashboard_addr: SocketAddr,
+    script_addr: SocketAddr,
     threads: Vec<JoinHandle<()>>,
 }
 
@@ -102,6 +136,12 @@ impl SimController {
     pub fn start(options: &ControllerOptions) -> std::io::Result<SimController> {
         let listener = TcpListener::bind((options.host, options.rtde_port))?;
         let rtde_addr = listener.local_addr()?;
+        let dashboard = TcpListener::bind((options.host, options.dashboard_port))?;
+        let dashboard_addr = dashboard.local_addr()?;
+        let script = TcpListener::bind((options.host, options.script_port))?;
+        let script_addr = script.local_addr()?;
+        dashboard.set_nonblocking(true)?;
+        script.set_nonblocking(true)?;
         let shared = Arc::new(Shared {
             persona: options.persona,
             robot: Mutex::new(RobotState::new(options.persona)),
@@ -120,9 +160,17 @@ impl SimController {
         threads.push(std::thread::spawn(move || {
             rtde_server::accept_loop(&s, listener);
         }));
+        let s = shared.clone();
+        threads.push(std::thread::spawn(move || {
+            dashboard::accept_loop(&s, dashboard)
+        }));
+        let s = shared.clone();
+        threads.push(std::thread::spawn(move || script::accept_loop(&s, script)));
         Ok(SimController {
             shared,
             rtde_addr,
+            dashboard_addr,
+            script_addr,
             threads,
         })
     }
@@ -130,6 +178,24 @@ impl SimController {
     /// The RTDE address actually bound.
     pub fn rtde_addr(&self) -> SocketAddr {
         self.rtde_addr
+    }
+
+    /// The dashboard address actually bound.
+    pub fn dashboard_addr(&self) -> SocketAddr {
+        self.dashboard_addr
+    }
+
+    /// The script-port address actually bound.
+    pub fn script_addr(&self) -> SocketAddr {
+        self.script_addr
+    }
+
+    /// Injects a protective stop: the arm brakes, the running program fails its motion.
+    pub fn protective_stop(&self) {
+        self.with_robot(|r| {
+            r.safety_mode = 3;
+            r.stop_program("protective stop");
+        });
     }
 
     /// Runs `f` on the robot state (fault injection, inspection in tests).

@@ -6,6 +6,7 @@ use arm_driver::rtde::{Value, ValueType};
 use rt_core::kinematics::{DhParams, Joints, Transform};
 
 use super::Persona;
+use super::program::{Motion, Program, Watchdog};
 
 /// Everything the controller reports or accepts.
 #[derive(Clone, Debug)]
@@ -44,6 +45,16 @@ pub struct RobotState {
     pub speed_fraction: f64,
     /// While set, the controller's clock and stream stand still (fault injection: a stall).
     pub stalled_until: Option<Instant>,
+    /// The program running (uploaded on the script port), if any.
+    pub program: Option<Program>,
+    /// What the program commands.
+    pub motion: Motion,
+    /// The program's RTDE watchdog.
+    pub watchdog: Option<Watchdog>,
+    /// Controller time at which each input integer register was last written over RTDE.
+    pub input_int_written: [f64; 48],
+    /// Why the last program stopped.
+    pub last_stop_reason: Option<String>,
 }
 
 impl RobotState {
@@ -69,12 +80,30 @@ impl RobotState {
             tool_digital_out: 0,
             speed_fraction: 1.0,
             stalled_until: None,
+            program: None,
+            motion: Motion::Idle,
+            watchdog: None,
+            input_int_written: [0.0; 48],
+            last_stop_reason: None,
         }
     }
 
-    /// One control period.
+    /// Starts a recognised program (the script port does this).
+    pub fn start_program(&mut self, program: Program) {
+        let Program::UrRtde { offset, .. } = program;
+        self.output_int[offset] = 1; // signal_ready()
+        self.program = Some(program);
+        self.motion = Motion::Idle;
+        self.watchdog = None;
+        self.runtime_state = 2;
+        self.last_stop_reason = None;
+    }
+
+    /// One control period: the program, then the joints.
     pub fn tick(&mut self, dt: f64) {
         self.time += dt;
+        self.run_program();
+        self.integrate(dt);
     }
 
     /// The flange pose in the base frame (UR reports the TCP; the simulated TCP is the flange).
@@ -133,7 +162,10 @@ impl RobotState {
     pub fn input(&mut self, field: &InputField, v: &Value) {
         use InputField::*;
         match (*field, *v) {
-            (Int(i), Value::I32(x)) => self.input_int[i as usize] = x,
+            (Int(i), Value::I32(x)) => {
+                self.input_int[i as usize] = x;
+                self.input_int_written[i as usize] = self.time;
+            }
             (Double(i), Value::F64(x)) => self.input_double[i as usize] = x,
             (Bit(i), Value::Bool(b)) => {
                 let m = 1u128 << i;
