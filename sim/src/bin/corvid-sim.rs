@@ -43,6 +43,16 @@ enum Command {
         /// Script port.
         #[arg(long, default_value_t = 30003)]
         script_port: u16,
+        /// Serve fault injection (`stall S`, `drop`, `protective-stop`, `estop`, `clear`,
+        /// `latency MS`, `clock SCALE`, one per line) on this port of the host.
+        #[arg(long)]
+        fault_port: Option<u16>,
+        /// Start with this much extra latency on every data package (ms).
+        #[arg(long)]
+        latency_ms: Option<f64>,
+        /// Start with the controller clock at this fraction of real time.
+        #[arg(long)]
+        clock_scale: Option<f64>,
     },
     /// The whole simulated cell (not built yet: issue #7).
     Cell,
@@ -66,6 +76,9 @@ fn main() -> ExitCode {
             rtde_port,
             dashboard_port,
             script_port,
+            fault_port,
+            latency_ms,
+            clock_scale,
         } => {
             let Some(persona) = Persona::parse(&persona) else {
                 eprintln!("corvid-sim: unknown persona {persona:?} (ur3e or ur3)");
@@ -77,7 +90,7 @@ fn main() -> ExitCode {
                 libc::signal(libc::SIGINT, handler);
                 libc::signal(libc::SIGTERM, handler);
             }
-            let sim = match SimController::start(&ControllerOptions {
+            let mut sim = match SimController::start(&ControllerOptions {
                 host,
                 persona,
                 rtde_port,
@@ -90,6 +103,26 @@ fn main() -> ExitCode {
                     return ExitCode::FAILURE;
                 }
             };
+            for cmd in latency_ms
+                .map(|ms| format!("latency {ms}"))
+                .into_iter()
+                .chain(clock_scale.map(|c| format!("clock {c}")))
+            {
+                let answer = sim.fault(&cmd);
+                if answer.starts_with("error") {
+                    eprintln!("corvid-sim: {answer}");
+                    return ExitCode::from(2);
+                }
+            }
+            if let Some(port) = fault_port {
+                match sim.serve_faults((host, port).into()) {
+                    Ok(a) => println!("corvid-sim: fault injection on {a}"),
+                    Err(e) => {
+                        eprintln!("corvid-sim: cannot bind the fault port {port}: {e}");
+                        return ExitCode::FAILURE;
+                    }
+                }
+            }
             println!(
                 "corvid-sim: {persona:?} controller: RTDE {}, dashboard {}, script {}",
                 sim.rtde_addr(),

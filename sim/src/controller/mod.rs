@@ -117,6 +117,63 @@ pub(crate) struct Shared {
     pub history: Mutex<std::collections::VecDeque<(u64, RobotState)>>,
     /// Bumped to drop every connection (fault injection).
     pub generation: std::sync::atomic::AtomicU64,
+    /// Extra delay before each data package leaves (µs; fault injection: a slow link).
+    pub latency_us: std::sync::atomic::AtomicU64,
+    /// Controller clock rate relative to real time, in millionths (1e6: normal; lower: slow).
+    pub clock_ppm: std::sync::atomic::AtomicU64,
+}
+
+impl Shared {
+    /// Applies one fault command of the control interface; the answer line.
+    pub(crate) fn fault(&self, line: &str) -> String {
+        let mut words = line.split_whitespace();
+        let (cmd, arg) = (words.next().unwrap_or(""), words.next());
+        let num = |a: Option<&str>| {
+            a.and_then(|v| v.parse::<f64>().ok())
+                .filter(|v| v.is_finite() && *v >= 0.0)
+        };
+        match (cmd, num(arg)) {
+            ("stall", Some(s)) => {
+                self.robot.lock().expect("robot lock").stalled_until =
+                    Some(Instant::now() + Duration::from_secs_f64(s));
+                format!("ok: stalled for {s} s")
+            }
+            ("drop", _) => {
+                self.generation.fetch_add(1, Ordering::SeqCst);
+                "ok: connections dropped".into()
+            }
+            ("protective-stop", _) => {
+                let mut r = self.robot.lock().expect("robot lock");
+                r.safety_mode = 3;
+                r.stop_program("protective stop");
+                "ok: protective stop".into()
+            }
+            ("estop", _) => {
+                let mut r = self.robot.lock().expect("robot lock");
+                r.safety_mode = 7;
+                r.stop_program("emergency stop");
+                "ok: emergency stop".into()
+            }
+            ("clear", _) => {
+                self.robot.lock().expect("robot lock").safety_mode = 1;
+                self.latency_us.store(0, Ordering::SeqCst);
+                self.clock_ppm.store(1_000_000, Ordering::SeqCst);
+                "ok: faults cleared".into()
+            }
+            ("latency", Some(ms)) => {
+                self.latency_us
+                    .store((ms * 1000.0) as u64, Ordering::SeqCst);
+                format!("ok: latency {ms} ms")
+            }
+            ("clock", Some(scale)) if scale > 0.0 => {
+                self.clock_ppm.store((scale * 1e6) as u64, Ordering::SeqCst);
+                format!("ok: clock at {scale} of real time")
+            }
+            _ => format!(
+                "error: unknown fault {line:?} (stall S | drop | protective-stop | estop | clear | latency MS | clock SCALE)"
+            ),
+        }
+    }
 }
 
 /// Ticks of state kept for late connections (a quarter of a second at 500 Hz).
@@ -151,6 +208,8 @@ impl SimController {
             input_owners: Mutex::new(Vec::new()),
             history: Mutex::new(std::collections::VecDeque::with_capacity(HISTORY)),
             generation: std::sync::atomic::AtomicU64::new(0),
+            latency_us: std::sync::atomic::AtomicU64::new(0),
+            clock_ppm: std::sync::atomic::AtomicU64::new(1_000_000),
         });
         let mut threads = Vec::new();
         let s = shared.clone();
@@ -190,12 +249,21 @@ impl SimController {
         self.script_addr
     }
 
-    /// Injects a protective stop: the arm brakes, the running program fails its motion.
-    pub fn protective_stop(&self) {
-        self.with_robot(|r| {
-            r.safety_mode = 3;
-            r.stop_program("protective stop");
-        });
+    /// Applies a fault command (`stall S`, `drop`, `protective-stop`, `estop`, `clear`,
+    /// `latency MS`, `clock SCALE`); returns the answer line.
+    pub fn fault(&self, command: &str) -> String {
+        self.shared.fault(command)
+    }
+
+    /// Serves the fault commands as a line protocol on `addr` (for tests in another process).
+    pub fn serve_faults(&mut self, addr: SocketAddr) -> std::io::Result<SocketAddr> {
+        let listener = TcpListener::bind(addr)?;
+        let bound = listener.local_addr()?;
+        listener.set_nonblocking(true)?;
+        let s = self.shared.clone();
+        self.threads
+            .push(std::thread::spawn(move || faults_loop(&s, listener)));
+        Ok(bound)
     }
 
     /// Runs `f` on the robot state (fault injection, inspection in tests).
@@ -233,16 +301,38 @@ impl Drop for SimController {
     }
 }
 
+fn faults_loop(shared: &Shared, listener: TcpListener) {
+    use std::io::{BufRead, BufReader, Write};
+    while !shared.stop.load(Ordering::SeqCst) {
+        let Ok((stream, _)) = listener.accept() else {
+            std::thread::sleep(Duration::from_millis(10));
+            continue;
+        };
+        let _ = stream.set_nonblocking(false);
+        let _ = stream.set_read_timeout(Some(Duration::from_secs(5)));
+        let Ok(mut out) = stream.try_clone() else {
+            continue;
+        };
+        for line in BufReader::new(stream).lines() {
+            let Ok(line) = line else { break };
+            let answer = shared.fault(line.trim());
+            if out.write_all(format!("{answer}\n").as_bytes()).is_err() {
+                break;
+            }
+        }
+    }
+}
+
 /// The robot's clock: one tick per control period on an absolute schedule, so the stream keeps
 /// its rate however long a tick's work takes.
 fn robot_loop(shared: &Shared) {
     let hz = shared.persona.control_hz();
-    let period = Duration::from_nanos(1_000_000_000 / hz as u64);
-    let start = Instant::now();
-    let (mut slot, mut tick): (u64, u64) = (0, 0);
+    let mut tick: u64 = 0;
+    let mut due = Instant::now();
     while !shared.stop.load(Ordering::SeqCst) {
-        slot += 1;
-        let due = start + period * slot as u32;
+        // A slowed clock (fault injection) stretches the real time of one controller period.
+        let ppm = shared.clock_ppm.load(Ordering::SeqCst).max(1);
+        due += Duration::from_nanos(1_000_000_000_000_000 / (hz as u64 * ppm));
         let now = Instant::now();
         if due > now {
             std::thread::sleep(due - now);

@@ -58,9 +58,11 @@ struct InputSetup {
     fields: Vec<InputField>,
 }
 
-struct Connection {
+/// One client's session. Generic over the stream so its package handling can be driven without
+/// a socket (the fuzz test).
+pub(crate) struct Connection<S: Write> {
     id: u64,
-    stream: TcpStream,
+    stream: S,
     shared: Arc<Shared>,
     rx: Vec<u8>,
     tx: Vec<u8>,
@@ -72,23 +74,7 @@ struct Connection {
     generation: u64,
 }
 
-impl Connection {
-    fn new(id: u64, stream: TcpStream, shared: Arc<Shared>) -> Connection {
-        Connection {
-            id,
-            stream,
-            shared,
-            rx: Vec::with_capacity(8192),
-            tx: vec![0u8; 8192],
-            outputs: Vec::new(),
-            inputs: Vec::new(),
-            version_ok: false,
-            started: false,
-            last_tick: 0,
-            generation: 0,
-        }
-    }
-
+impl Connection<TcpStream> {
     fn run(&mut self) {
         if self.stream.set_nonblocking(true).is_err() {
             return;
@@ -132,6 +118,31 @@ impl Connection {
                 }
             }
         }
+    }
+}
+
+impl<S: Write> Connection<S> {
+    pub(crate) fn new(id: u64, stream: S, shared: Arc<Shared>) -> Connection<S> {
+        Connection {
+            id,
+            stream,
+            shared,
+            rx: Vec::with_capacity(8192),
+            tx: vec![0u8; 8192],
+            outputs: Vec::new(),
+            inputs: Vec::new(),
+            version_ok: false,
+            started: false,
+            last_tick: 0,
+            generation: 0,
+        }
+    }
+
+    /// Feeds bytes as if they arrived from the client and handles them; `false` closes.
+    #[cfg(test)]
+    pub(crate) fn feed(&mut self, bytes: &[u8]) -> bool {
+        self.rx.extend_from_slice(bytes);
+        self.process()
     }
 
     /// Handles every complete package; `false` closes the connection.
@@ -403,6 +414,10 @@ impl Connection {
                 tx[..2].copy_from_slice(&(size as u16).to_be_bytes());
                 tx[2] = PackageType::DataPackage.byte();
                 tx[3] = out.recipe.id;
+                let latency = self.shared.latency_us.load(Ordering::SeqCst);
+                if latency > 0 {
+                    std::thread::sleep(Duration::from_micros(latency)); // a slow link
+                }
                 if !send_all(&mut self.stream, &tx[..size]) {
                     ok = false;
                     break 'ticks;
@@ -413,14 +428,14 @@ impl Connection {
         ok
     }
 
-    fn release_inputs(&self) {
+    pub(crate) fn release_inputs(&self) {
         let mut owners = self.shared.input_owners.lock().expect("owners lock");
         owners.retain(|(_, o)| *o != self.id);
     }
 }
 
 /// Writes everything on a non-blocking socket, waiting briefly when the client's window is full.
-fn send_all(stream: &mut TcpStream, mut bytes: &[u8]) -> bool {
+fn send_all(stream: &mut impl Write, mut bytes: &[u8]) -> bool {
     let mut spins = 0;
     while !bytes.is_empty() {
         match stream.write(bytes) {
@@ -438,4 +453,88 @@ fn send_all(stream: &mut TcpStream, mut bytes: &[u8]) -> bool {
         }
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::{Persona, RobotState};
+    use std::collections::VecDeque;
+    use std::sync::atomic::{AtomicBool, AtomicU64};
+    use std::sync::{Condvar, Mutex};
+
+    fn shared() -> Arc<Shared> {
+        Arc::new(Shared {
+            persona: Persona::Ur3e,
+            robot: Mutex::new(RobotState::new(Persona::Ur3e)),
+            tick: Mutex::new(0),
+            ticked: Condvar::new(),
+            stop: AtomicBool::new(false),
+            input_owners: Mutex::new(Vec::new()),
+            history: Mutex::new(VecDeque::new()),
+            generation: AtomicU64::new(0),
+            latency_us: AtomicU64::new(0),
+            clock_ppm: AtomicU64::new(1_000_000),
+        })
+    }
+
+    fn package(ty: PackageType, body: &[u8]) -> Vec<u8> {
+        let mut b = vec![0u8; 3 + body.len()];
+        let mut w = Writer::new(&mut b, ty).unwrap();
+        w.bytes(body).unwrap();
+        w.finish().to_vec()
+    }
+
+    #[test]
+    fn random_and_mutated_client_streams_never_panic_the_server() {
+        let shared = shared();
+        // A valid session to mutate: version, outputs, inputs, an input package, start.
+        let mut session = package(PackageType::RequestProtocolVersion, &2u16.to_be_bytes());
+        let mut out = 500.0f64.to_be_bytes().to_vec();
+        out.extend_from_slice(b"timestamp,actual_q,input_int_register_24,");
+        session.extend(package(PackageType::SetupOutputs, &out));
+        session.extend(package(
+            PackageType::SetupInputs,
+            b"input_int_register_24,tool_digital_output_mask,tool_digital_output",
+        ));
+        session.extend(package(PackageType::DataPackage, &[1, 0, 0, 0, 5, 1, 1]));
+        session.extend(package(PackageType::Start, &[]));
+        let mut rng = rt_core::rng::SplitMix64::new(77);
+        let (mut closed, mut kept) = (0, 0);
+        for i in 0..100_000u32 {
+            let mut bytes = if i % 2 == 0 {
+                let n = (rng.next_u64() % 256) as usize;
+                (0..n).map(|_| rng.next_u64() as u8).collect::<Vec<u8>>()
+            } else {
+                let mut b = session.clone();
+                for _ in 0..1 + rng.next_u64() % 6 {
+                    let at = (rng.next_u64() as usize) % b.len();
+                    b[at] = rng.next_u64() as u8;
+                }
+                b
+            };
+            if i % 7 == 0 {
+                bytes.truncate((rng.next_u64() as usize) % (bytes.len() + 1));
+            }
+            let mut conn = Connection::new(i as u64 + 1, Vec::<u8>::new(), shared.clone());
+            // Fed in two chunks, as a socket may deliver them.
+            let cut = (rng.next_u64() as usize) % (bytes.len() + 1);
+            let alive = conn.feed(&bytes[..cut]) && conn.feed(&bytes[cut..]);
+            if alive {
+                kept += 1
+            } else {
+                closed += 1
+            }
+            // Whatever the server wrote back is a sequence of well-formed packages.
+            let mut at = 0;
+            while at < conn.stream.len() {
+                let (_, n) = decode(&conn.stream[at..], Direction::FromController)
+                    .expect("the server only writes well-formed packages");
+                at += n;
+            }
+            conn.release_inputs();
+        }
+        assert!(closed > 1000 && kept > 1000, "closed {closed}, kept {kept}");
+        assert!(shared.input_owners.lock().unwrap().is_empty());
+    }
 }
