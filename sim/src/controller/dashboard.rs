@@ -2,29 +2,11 @@
 //! commands the simulation does not model still get an answer line, as UR's do.
 
 use std::io::{BufRead, BufReader, ErrorKind, Write};
-use std::net::{TcpListener, TcpStream};
-use std::sync::Arc;
+use std::net::TcpStream;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 use super::{Persona, Shared};
-
-pub(crate) fn accept_loop(shared: &Arc<Shared>, listener: TcpListener) {
-    let mut handles = Vec::new();
-    while !shared.stop.load(Ordering::SeqCst) {
-        match listener.accept() {
-            Ok((stream, _)) => {
-                let s = shared.clone();
-                handles.push(std::thread::spawn(move || serve(&s, stream)));
-            }
-            Err(_) => std::thread::sleep(Duration::from_millis(5)),
-        }
-        handles.retain(|h| !h.is_finished());
-    }
-    for h in handles {
-        let _ = h.join();
-    }
-}
 
 fn answer(shared: &Shared, line: &str) -> (String, bool) {
     let mut robot = shared.robot.lock().expect("robot lock");
@@ -97,7 +79,7 @@ fn answer(shared: &Shared, line: &str) -> (String, bool) {
     (a, false)
 }
 
-fn serve(shared: &Shared, stream: TcpStream) {
+pub(crate) fn serve(shared: &Shared, stream: TcpStream) {
     let _ = stream.set_read_timeout(Some(Duration::from_millis(100)));
     let Ok(mut out) = stream.try_clone() else {
         return;

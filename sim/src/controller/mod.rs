@@ -221,10 +221,12 @@ impl SimController {
         }));
         let s = shared.clone();
         threads.push(std::thread::spawn(move || {
-            dashboard::accept_loop(&s, dashboard)
+            accept_loop(&s, dashboard, dashboard::serve)
         }));
         let s = shared.clone();
-        threads.push(std::thread::spawn(move || script::accept_loop(&s, script)));
+        threads.push(std::thread::spawn(move || {
+            accept_loop(&s, script, script::serve)
+        }));
         Ok(SimController {
             shared,
             rtde_addr,
@@ -298,6 +300,28 @@ impl SimController {
 impl Drop for SimController {
     fn drop(&mut self) {
         self.shutdown();
+    }
+}
+
+/// Accepts connections on a non-blocking listener and serves each on its own thread until stop.
+fn accept_loop(
+    shared: &Arc<Shared>,
+    listener: TcpListener,
+    serve: fn(&Shared, std::net::TcpStream),
+) {
+    let mut handles: Vec<JoinHandle<()>> = Vec::new();
+    while !shared.stop.load(Ordering::SeqCst) {
+        match listener.accept() {
+            Ok((stream, _)) => {
+                let s = shared.clone();
+                handles.push(std::thread::spawn(move || serve(&s, stream)));
+            }
+            Err(_) => std::thread::sleep(Duration::from_millis(5)),
+        }
+        handles.retain(|h| !h.is_finished());
+    }
+    for h in handles {
+        let _ = h.join();
     }
 }
 

@@ -3,30 +3,12 @@
 //! refused (the reason is kept for the dashboard and the tests).
 
 use std::io::{ErrorKind, Read};
-use std::net::{TcpListener, TcpStream};
-use std::sync::Arc;
+use std::net::TcpStream;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use super::Shared;
 use super::program::recognise;
-
-pub(crate) fn accept_loop(shared: &Arc<Shared>, listener: TcpListener) {
-    let mut handles = Vec::new();
-    while !shared.stop.load(Ordering::SeqCst) {
-        match listener.accept() {
-            Ok((stream, _)) => {
-                let s = shared.clone();
-                handles.push(std::thread::spawn(move || serve(&s, stream)));
-            }
-            Err(_) => std::thread::sleep(Duration::from_millis(5)),
-        }
-        handles.retain(|h| !h.is_finished());
-    }
-    for h in handles {
-        let _ = h.join();
-    }
-}
 
 fn take(shared: &Shared, text: &str) {
     let mut robot = shared.robot.lock().expect("robot lock");
@@ -39,7 +21,7 @@ fn take(shared: &Shared, text: &str) {
     }
 }
 
-fn serve(shared: &Shared, mut stream: TcpStream) {
+pub(crate) fn serve(shared: &Shared, mut stream: TcpStream) {
     let _ = stream.set_read_timeout(Some(Duration::from_millis(20)));
     let mut text = Vec::new();
     let mut last = Instant::now();
