@@ -8,4 +8,5 @@
 //! Why a process per arm: a fault, a restart or a debugger on one arm leaves the other running,
 //! and each loop can be pinned to its own core and priority from the cell file.
 
+pub mod program;
 pub mod rtde;

@@ -23,6 +23,13 @@ pub struct Servo {
 /// A running program.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Program {
+    /// corvid's servo program (arm-driver's `program::script`).
+    Corvid {
+        /// The last target sequence number seen.
+        last_seq: i32,
+        /// Cycles since it last changed.
+        stale: u32,
+    },
     /// ur_rtde's control script.
     UrRtde {
         /// Register offset (0 or 24).
@@ -82,7 +89,36 @@ mod cmd {
     pub const REALTIME: [i32; 16] = [24, 11, 9, 10, 6, 25, 26, 27, 38, 58, 66, 67, 68, 69, 70, 71];
 }
 
-/// Recognises a program sent to the script port.
+/// The watchdog frequency a program arms with `rtde_set_watchdog("input_int_register_N", F, …)`.
+fn armed_watchdog(script: &str) -> Option<(usize, f64)> {
+    let at = script.find("rtde_set_watchdog(")?;
+    let args = &script[at + "rtde_set_watchdog(".len()..];
+    let mut parts = args.split(',');
+    let name = parts.next()?.trim().trim_matches('"');
+    let register = name.strip_prefix("input_int_register_")?.parse().ok()?;
+    let hz = parts.next()?.trim().parse().ok()?;
+    Some((register, hz))
+}
+
+/// Recognises a program sent to the script port; the watchdog it arms on start, if any.
+pub fn recognise_with_watchdog(script: &str) -> Option<(Program, Option<Watchdog>)> {
+    if script.trim_start().starts_with(arm_driver::program::MARKER) {
+        let watchdog = armed_watchdog(script).map(|(register, min_frequency)| Watchdog {
+            register: register.min(47),
+            min_frequency: min_frequency.max(1e-3),
+        });
+        return Some((
+            Program::Corvid {
+                last_seq: i32::MIN,
+                stale: 0,
+            },
+            watchdog,
+        ));
+    }
+    recognise(script).map(|p| (p, None))
+}
+
+/// Recognises ur_rtde's control program.
 pub fn recognise(script: &str) -> Option<Program> {
     if !(script.contains("RTDE Control Script") || script.contains("def rtde_control")) {
         return None;
@@ -115,6 +151,10 @@ impl RobotState {
                 self.stop_program("RTDE watchdog: input register not refreshed");
                 return;
             }
+        }
+        if let Some(Program::Corvid { last_seq, stale }) = self.program.clone() {
+            self.run_corvid(last_seq, stale);
+            return;
         }
         let Some(Program::UrRtde {
             offset,
@@ -165,6 +205,46 @@ impl RobotState {
             if !blocking {
                 self.output_int[offset] = 2;
             }
+        }
+    }
+
+    /// One cycle of corvid's program (see arm-driver's `program` module for the register map).
+    fn run_corvid(&mut self, last_seq: i32, stale: u32) {
+        use arm_driver::program::{reg_in, reg_out, status};
+        let seq = self.input_int[reg_in::TARGET_SEQ];
+        let (last_seq, stale) = if seq != last_seq {
+            (seq, 0)
+        } else {
+            (last_seq, stale.saturating_add(1))
+        };
+        self.program = Some(Program::Corvid { last_seq, stale });
+        self.output_int[reg_out::SEQ_SEEN] = seq;
+        let closed = self.input_int[reg_in::GRIPPER] == 1;
+        self.tool_digital_out = (self.tool_digital_out & !1) | closed as u8;
+        let servo = self.input_int[reg_in::MODE] == 1;
+        let fresh = (stale as f64) <= self.input_double[reg_in::STALE_CYCLES];
+        self.stop_decel = self.input_double[reg_in::STOP_DECEL];
+        if servo && fresh {
+            let q: [f64; 6] = core::array::from_fn(|i| self.input_double[reg_in::Q + i]);
+            if q.iter().all(|v| v.is_finite()) {
+                self.motion = Motion::Servo(Servo {
+                    q,
+                    lookahead: self.input_double[reg_in::LOOKAHEAD].clamp(0.03, 0.2),
+                    gain: self.input_double[reg_in::GAIN].clamp(100.0, 2000.0),
+                });
+                self.output_int[reg_out::STATUS] = status::SERVOING;
+            } else {
+                self.motion = Motion::Idle;
+                self.output_int[reg_out::STATUS] = status::FAULT;
+            }
+        } else {
+            // stopj(decel): brake with the configured deceleration.
+            self.motion = Motion::Idle;
+            self.output_int[reg_out::STATUS] = if servo {
+                status::STOPPED
+            } else {
+                status::READY
+            };
         }
     }
 
@@ -254,6 +334,7 @@ impl RobotState {
             };
             let acc = match self.motion {
                 Motion::Speed { acc, .. } | Motion::MoveJ { acc, .. } if !brake => acc.min(AMAX),
+                Motion::Idle if self.stop_decel > 0.0 => self.stop_decel.min(AMAX),
                 _ => AMAX,
             };
             let want = want.clamp(-VMAX[i], VMAX[i]);

@@ -55,6 +55,8 @@ pub struct RobotState {
     pub input_int_written: [f64; 48],
     /// Why the last program stopped.
     pub last_stop_reason: Option<String>,
+    /// Deceleration of a program's stop (rad/s²; 0: the arm's maximum).
+    pub stop_decel: f64,
 }
 
 impl RobotState {
@@ -85,16 +87,26 @@ impl RobotState {
             watchdog: None,
             input_int_written: [0.0; 48],
             last_stop_reason: None,
+            stop_decel: 0.0,
         }
     }
 
-    /// Starts a recognised program (the script port does this).
-    pub fn start_program(&mut self, program: Program) {
-        let Program::UrRtde { offset, .. } = program;
-        self.output_int[offset] = 1; // signal_ready()
+    /// Starts a recognised program (the script port does this), arming its watchdog.
+    pub fn start_program(&mut self, program: Program, watchdog: Option<Watchdog>) {
+        match program {
+            Program::UrRtde { offset, .. } => self.output_int[offset] = 1, // signal_ready()
+            Program::Corvid { .. } => {
+                self.output_int[arm_driver::program::reg_out::STATUS] =
+                    arm_driver::program::status::READY;
+            }
+        }
         self.program = Some(program);
         self.motion = Motion::Idle;
-        self.watchdog = None;
+        self.stop_decel = 0.0;
+        self.watchdog = watchdog;
+        if let Some(w) = watchdog {
+            self.input_int_written[w.register] = self.time; // the watch starts now
+        }
         self.runtime_state = 2;
         self.last_stop_reason = None;
     }

@@ -8,12 +8,12 @@ use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use super::Shared;
-use super::program::recognise;
+use super::program::recognise_with_watchdog;
 
 fn take(shared: &Shared, text: &str) {
     let mut robot = shared.robot.lock().expect("robot lock");
-    match recognise(text) {
-        Some(program) => robot.start_program(program),
+    match recognise_with_watchdog(text) {
+        Some((program, watchdog)) => robot.start_program(program, watchdog),
         None => {
             robot.last_stop_reason =
                 Some("corvid-sim: unknown program refused (only ur_rtde's control script and corvid's program run)".into());
