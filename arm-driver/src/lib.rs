@@ -8,5 +8,6 @@
 //! Why a process per arm: a fault, a restart or a debugger on one arm leaves the other running,
 //! and each loop can be pinned to its own core and priority from the cell file.
 
+pub mod dashboard;
 pub mod program;
 pub mod rtde;

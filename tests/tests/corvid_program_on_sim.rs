@@ -147,7 +147,10 @@ fn corvid_program_servos_grips_stops_on_stale_targets_and_on_its_watchdog() {
         }
     }
     let k = stopped_at.expect("stale targets stop the arm");
-    assert!((20..=60).contains(&k), "stopped after {k} cycles (limit 25)");
+    assert!(
+        (20..=60).contains(&k),
+        "stopped after {k} cycles (limit 25)"
+    );
     assert!(
         s.with_robot(|r| r.qd.iter().all(|v| v.abs() < 1e-9)),
         "at rest"
@@ -196,4 +199,59 @@ fn an_unknown_program_is_refused() {
     };
     assert!(reason.contains("refused"), "{reason}");
     assert_eq!(s.with_robot(|r| r.runtime_state), 1);
+}
+
+#[test]
+fn the_dashboard_client_and_the_script_sender_work_against_the_simulator() {
+    use arm_driver::dashboard::{DashboardClient, send_script};
+    let s = SimController::start(&ControllerOptions::ephemeral(
+        IpAddr::V4(Ipv4Addr::LOCALHOST),
+        Persona::Ur3e,
+    ))
+    .unwrap();
+    let mut dash = DashboardClient::connect(s.dashboard_addr(), Duration::from_secs(2)).unwrap();
+    assert!(dash.greeting.contains("Universal Robots Dashboard Server"));
+    assert!(
+        dash.command("PolyscopeVersion")
+            .unwrap()
+            .starts_with("URSoftware 5.")
+    );
+    assert_eq!(dash.command("is in remote control").unwrap(), "true");
+    assert_eq!(dash.command("running").unwrap(), "Program running: false");
+    // No driver refreshes the watchdog here: a 0.5 Hz watchdog keeps the program up for 2 s.
+    send_script(
+        s.script_addr(),
+        &program::script(0.5),
+        Duration::from_secs(2),
+    )
+    .unwrap();
+    let t0 = Instant::now();
+    while dash.command("running").unwrap() != "Program running: true" {
+        assert!(
+            t0.elapsed() < Duration::from_secs(2),
+            "the program did not start"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(dash.command("stop").unwrap(), "Stopped");
+    assert_eq!(dash.command("running").unwrap(), "Program running: false");
+    assert!(
+        dash.command("make coffee")
+            .unwrap()
+            .starts_with("could not understand")
+    );
+    // A protective stop, unlocked from the dashboard.
+    s.fault("protective-stop");
+    assert_eq!(
+        dash.command("safetystatus").unwrap(),
+        "Safetystatus: PROTECTIVE_STOP"
+    );
+    assert_eq!(
+        dash.command("unlock protective stop").unwrap(),
+        "Protective stop releasing"
+    );
+    assert_eq!(
+        dash.command("safetystatus").unwrap(),
+        "Safetystatus: NORMAL"
+    );
 }
