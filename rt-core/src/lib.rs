@@ -18,6 +18,7 @@
 #![forbid(unsafe_op_in_unsafe_fn)]
 #![warn(missing_docs)]
 
+pub mod affordance;
 pub mod capacity;
 pub mod fixed;
 pub mod geometry;
@@ -29,6 +30,8 @@ pub mod motion;
 pub mod plain;
 pub mod rng;
 pub mod safety;
+pub mod selection;
+pub mod stepping;
 pub mod tool_model;
 
 pub use fixed::{CapacityError, FixedVec};
@@ -36,4 +39,4 @@ pub use geometry::{Pose2, Vec2};
 pub use ids::{ArmId, NO_ARM, NO_TOOL};
 pub use motion::{GoalKind, MotionFunction};
 pub use plain::Plain;
-pub use tool_model::{KeyPoint, Segment, ToolModel};
+pub use tool_model::{KeyPoint, Segment, ToolModel, ToolModelError};
