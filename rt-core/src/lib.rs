@@ -20,6 +20,7 @@
 
 pub mod affordance;
 pub mod capacity;
+pub mod controllers;
 pub mod fixed;
 pub mod geometry;
 pub mod ids;
