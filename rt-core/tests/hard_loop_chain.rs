@@ -1,17 +1,17 @@
 //! The hard loop's motion chain, every cycle at 500 Hz: planar tool target → flange pose → IK
 //! (nearest branch) → jerk limiter (with the target's velocity fed forward) → safety envelope.
 //!
-//! The interact controller (rt-core, issue #3) is not built yet, so the target is a planar tool
-//! path of the shape interact produces — approach, push along a curve while turning the tool,
-//! a stop for lost contact, re-approach. When the controller lands, this test streams its output.
+//! Two sources of targets: a scripted tool path of interact's shape (approach, turning push,
+//! contact-loss stop, re-approach), and the interact controller itself closed around the
+//! quasi-static plant of tests/common.
 
 use core::f64::consts::{PI, TAU};
 
-use rt_core::Pose2;
 use rt_core::kinematics::planar::{ArmMount, ToolOffset};
 use rt_core::kinematics::{Joints, SingularityMargins, UrModel};
 use rt_core::limiter::{JerkLimiter, JointTarget, Kin, Limits};
 use rt_core::safety::{Envelope, EnvelopeInput, EnvelopeLimits, Violation};
+use rt_core::{Pose2, Vec2};
 
 const DT: f64 = 0.002;
 
@@ -110,8 +110,13 @@ impl Chain {
 
     /// One cycle; returns the command sent and the envelope's verdict.
     fn cycle(&mut self, now: f64, pose: &Pose2) -> (Joints, Result<(), Violation>) {
+        self.cycle_at(now, pose, 0.02)
+    }
+
+    /// One cycle toward `pose` at TCP height `height`.
+    fn cycle_at(&mut self, now: f64, pose: &Pose2, height: f64) -> (Joints, Result<(), Violation>) {
         let current: Joints = self.limiter.state().map(|k| k.p);
-        let flange = self.mount.flange_target(&self.offset, pose, 0.02);
+        let flange = self.mount.flange_target(&self.offset, pose, height);
         let target = self
             .dh
             .inverse_nearest(&flange, &current, &self.margins)
@@ -195,4 +200,83 @@ fn a_path_leaving_the_workspace_is_held_at_its_edge() {
         }
     }
     assert!(held.is_some(), "the envelope stopped the arm at the edge");
+}
+
+mod common;
+
+/// The real thing: the interact controller's output, every cycle, through IK, the limiter and the
+/// envelope; the plant is pushed by the tool where the arm actually puts it (forward kinematics
+/// of the command sent), and the controller sees that pose.
+#[test]
+fn the_interact_controllers_output_passes_the_chain_within_every_limit() {
+    use rt_core::controllers::Status;
+    use rt_core::controllers::interact::{Interact, InteractInput, InteractParams};
+    use rt_core::rng::SplitMix64;
+
+    let env = envelope_limits();
+    let motion = motion_limits();
+    let base = Vec2::new(0.40, -0.42);
+    let mut rng = SplitMix64::new(11);
+    for (name, model) in common::tools() {
+        for episode in 0..5 {
+            let polar = |a: f64, r: f64| base + Vec2::from_angle(a).scale(r);
+            let ang = rng.range(1.7, 2.3);
+            let block = polar(ang, rng.range(0.26, 0.32));
+            let goal = polar(ang + rng.range(-0.3, 0.3), rng.range(0.22, 0.32));
+            let start = polar(ang + 0.4, 0.22);
+            let mut chain = Chain::new(Pose2::new(start.x, start.y, 1.5));
+            let mut plant = common::Plant {
+                block,
+                radius: 0.025,
+                mu: 0.3,
+            };
+            let mut ctl = Interact::new(model, base, InteractParams::default());
+            let mut prev: Joints = chain.limiter.state().map(|k| k.p);
+            let mut tool_pose = {
+                let tcp = chain
+                    .mount
+                    .tcp_from_flange(&chain.offset, &chain.dh.forward(&prev));
+                ArmMount::planar(&tcp)
+            };
+            let mut done = false;
+            for k in 1..=30_000 {
+                let now = k as f64 * DT;
+                let cmd = ctl.step(&InteractInput {
+                    t: now,
+                    tool: tool_pose.0,
+                    height: tool_pose.1,
+                    block: Some(plant.block),
+                    goal,
+                });
+                let (q, verdict) = chain.cycle_at(now, &cmd.tool, cmd.height);
+                assert_eq!(verdict, Ok(()), "{name} #{episode} cycle {k}");
+                for j in 0..6 {
+                    assert!(q[j] >= env.joint_min[j] && q[j] <= env.joint_max[j]);
+                    let speed = (q[j] - prev[j]).abs() / DT;
+                    assert!(
+                        speed <= motion[j].vmax * (1.0 + 1e-9),
+                        "{name} cycle {k} joint {j}: {speed}"
+                    );
+                }
+                let tcp = chain
+                    .mount
+                    .tcp_from_flange(&chain.offset, &chain.dh.forward(&q));
+                let next = ArmMount::planar(&tcp);
+                if next.1 < 0.03 {
+                    plant.step(&model, &tool_pose.0, &next.0);
+                }
+                tool_pose = next;
+                prev = q;
+                if cmd.status == Status::Done {
+                    done = true;
+                    break;
+                }
+            }
+            let err = plant.block.distance(goal);
+            assert!(
+                done && err < 0.005,
+                "{name} #{episode}: done {done}, error {err}"
+            );
+        }
+    }
 }

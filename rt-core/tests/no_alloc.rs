@@ -92,3 +92,40 @@ fn limiter_ik_and_envelope_cycles_allocate_nothing() {
     assert_eq!(allocs() - before, 0);
     assert!(passed > 9_000, "{passed}");
 }
+
+#[test]
+fn interact_steps_allocate_nothing() {
+    use rt_core::controllers::interact::{Interact, InteractInput, InteractParams};
+    use rt_core::{ToolModel, Vec2};
+    let model = ToolModel::from_polyline(
+        &[
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.24, 0.0),
+            Vec2::new(0.24, 0.09),
+        ],
+        &[],
+        0.02,
+        0.025,
+    )
+    .unwrap();
+    let mut ctl = Interact::new(model, Vec2::new(0.4, -0.42), InteractParams::default());
+    let mut tool = Pose2::new(0.3, -0.2, 1.0);
+    let before = allocs();
+    let mut moved = 0.0;
+    for k in 0..10_000 {
+        let t = k as f64 * 0.002;
+        // The block wanders and is lost now and then, so every phase runs.
+        let block = (k % 1500 > 20).then(|| Vec2::new(0.25 + 0.05 * (t * 0.3).sin(), -0.1));
+        let cmd = ctl.step(&InteractInput {
+            t,
+            tool,
+            height: if k % 400 < 200 { 0.08 } else { 0.02 },
+            block,
+            goal: Vec2::new(0.1, -0.05),
+        });
+        moved += cmd.tool.position().distance(tool.position());
+        tool = cmd.tool;
+    }
+    assert_eq!(allocs() - before, 0);
+    assert!(moved > 0.0);
+}

@@ -27,12 +27,19 @@ pub struct InteractParams {
     pub max_speed: f64,
     /// Largest tool turn rate (rad/s).
     pub max_turn_rate: f64,
+    /// Largest vertical TCP speed (m/s): heights are ramped, never stepped, so that the joint
+    /// path between two commands stays close to the Cartesian one (a stepped height makes the
+    /// limiter's joint-space path dip toward the table).
+    pub max_vertical_speed: f64,
     /// Done when the block is this close to the goal (m).
     pub goal_tolerance: f64,
     /// Contact lost when the block is this far from the contact point (m).
     pub contact_loss: f64,
     /// Stand-off behind the block for the approach (m).
     pub standoff: f64,
+    /// Nearest the grasp point may come to the arm's base (m): "closest to the base" stops
+    /// here, before the arm folds into its shoulder singularity.
+    pub min_reach: f64,
     /// Grasp height of the TCP (m): the tool on the table.
     pub height: f64,
     /// Lift height of the TCP (m): the tool clear of the block, for travelling.
@@ -49,9 +56,11 @@ impl Default for InteractParams {
             k_int: 1.5,
             max_speed: 0.08,
             max_turn_rate: 1.0,
+            max_vertical_speed: 0.1,
             goal_tolerance: 0.003,
             contact_loss: 0.012,
             standoff: 0.02,
+            min_reach: 0.15,
             height: 0.02,
             lift_height: 0.08,
             timeout: 60.0,
@@ -112,6 +121,7 @@ pub struct Interact {
     last_t: Option<f64>,
     last_seen: f64,
     target: Option<Pose2>,
+    height: Option<f64>,
     face: Option<Face>,
 }
 
@@ -131,6 +141,7 @@ impl Interact {
             last_t: None,
             last_seen: 0.0,
             target: None,
+            height: None,
             face: None,
         }
     }
@@ -182,7 +193,11 @@ impl Interact {
                 if !clear(grasp) || !clear(grasp.sub(dir.scale(self.params.standoff))) {
                     continue;
                 }
-                let cost = grasp.distance(self.base);
+                let reach_now = grasp.distance(self.base);
+                if reach_now < self.params.min_reach {
+                    continue;
+                }
+                let cost = reach_now;
                 if best.is_none_or(|(c, _)| cost < c) {
                     best = Some((
                         cost,
@@ -354,6 +369,10 @@ impl Interact {
             }
         };
         self.target = Some(target);
+        let from = self.height.unwrap_or(input.height);
+        let dz = self.params.max_vertical_speed * dt;
+        let height = from + (height - from).clamp(-dz, dz);
+        self.height = Some(height);
         self.command_at(target, height, Status::Running)
     }
 }
