@@ -188,6 +188,7 @@ fn an_unknown_program_is_refused() {
         Persona::Ur3e,
     ))
     .unwrap();
+    let mut watcher = Driver::connect(&s);
     upload(&s, "def hack():\n  movej([0,0,0,0,0,0])\nend\nhack()\n");
     let t0 = Instant::now();
     let reason = loop {
@@ -199,6 +200,14 @@ fn an_unknown_program_is_refused() {
     };
     assert!(reason.contains("refused"), "{reason}");
     assert_eq!(s.with_robot(|r| r.runtime_state), 1);
+    // Every RTDE client is told, as an error-level text message.
+    let told = (0..200).find_map(|_| {
+        watcher.state();
+        watcher.rtde.last_message.clone()
+    });
+    let (level, text) = told.expect("a text message arrived");
+    assert_eq!(level, 1);
+    assert!(text.contains("unknown program refused"), "{text}");
 }
 
 #[test]

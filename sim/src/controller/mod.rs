@@ -121,9 +121,18 @@ pub(crate) struct Shared {
     pub latency_us: std::sync::atomic::AtomicU64,
     /// Controller clock rate relative to real time, in millionths (1e6: normal; lower: slow).
     pub clock_ppm: std::sync::atomic::AtomicU64,
+    /// The newest controller message (number, level, text) every RTDE connection forwards once
+    /// as a text message — what a real controller shows as a popup.
+    pub message: Mutex<(u64, u8, String)>,
 }
 
 impl Shared {
+    /// Posts a message to every RTDE client (level 0 exception, 1 error, 2 warning, 3 info).
+    pub(crate) fn post(&self, level: u8, text: &str) {
+        let mut m = self.message.lock().expect("message lock");
+        *m = (m.0 + 1, level, text.to_owned());
+    }
+
     /// Applies one fault command of the control interface; the answer line.
     pub(crate) fn fault(&self, line: &str) -> String {
         let mut words = line.split_whitespace();
@@ -210,6 +219,7 @@ impl SimController {
             generation: std::sync::atomic::AtomicU64::new(0),
             latency_us: std::sync::atomic::AtomicU64::new(0),
             clock_ppm: std::sync::atomic::AtomicU64::new(1_000_000),
+            message: Mutex::new((0, 3, String::new())),
         });
         let mut threads = Vec::new();
         let s = shared.clone();

@@ -72,6 +72,7 @@ pub(crate) struct Connection<S: Write> {
     started: bool,
     last_tick: u64,
     generation: u64,
+    message_seen: u64,
 }
 
 impl Connection<TcpStream> {
@@ -83,6 +84,7 @@ impl Connection<TcpStream> {
         let mut chunk = [0u8; 4096];
         self.generation = self.shared.generation.load(Ordering::SeqCst);
         self.last_tick = *self.shared.tick.lock().expect("tick lock");
+        self.message_seen = self.shared.message.lock().expect("message lock").0;
         while !self.shared.stop.load(Ordering::SeqCst) {
             if self.shared.generation.load(Ordering::SeqCst) != self.generation {
                 return; // fault injection: the link drops
@@ -99,6 +101,12 @@ impl Connection<TcpStream> {
             }
             if !self.process() {
                 return;
+            }
+            // Controller messages (a refused program, …) reach every client once.
+            let (n, level, text) = self.shared.message.lock().expect("message lock").clone();
+            if n != self.message_seen {
+                self.message_seen = n;
+                self.text(text.as_bytes(), level);
             }
             // Wait for the robot's next tick, then stream.
             let tick = {
@@ -135,6 +143,7 @@ impl<S: Write> Connection<S> {
             started: false,
             last_tick: 0,
             generation: 0,
+            message_seen: 0,
         }
     }
 
@@ -475,6 +484,7 @@ mod tests {
             generation: AtomicU64::new(0),
             latency_us: AtomicU64::new(0),
             clock_ppm: AtomicU64::new(1_000_000),
+            message: Mutex::new((0, 3, String::new())),
         })
     }
 

@@ -15,8 +15,10 @@ fn take(shared: &Shared, text: &str) {
     match recognise_with_watchdog(text) {
         Some((program, watchdog)) => robot.start_program(program, watchdog),
         None => {
-            robot.last_stop_reason =
-                Some("corvid-sim: unknown program refused (only ur_rtde's control script and corvid's program run)".into());
+            let why = "corvid-sim: unknown program refused (only ur_rtde's control script and corvid's program run)";
+            robot.last_stop_reason = Some(why.into());
+            drop(robot);
+            shared.post(1, why);
         }
     }
 }
