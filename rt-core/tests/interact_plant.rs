@@ -91,3 +91,78 @@ fn interact_brings_a_disc_within_5_mm_of_its_goal_from_100_seeded_starts_with_ea
         );
     }
 }
+
+#[test]
+fn approach_ends_behind_the_block_and_pass_delivers_it_to_the_handover_point() {
+    use rt_core::controllers::approach_pass::{Approach, Pass, handover_point};
+    let (_, hook) = tools()[1];
+    let right = Vec2::new(0.40, -0.42);
+    let left = Vec2::new(-0.40, -0.42);
+    let block = Vec2::new(0.22, -0.12);
+    let goal = Vec2::new(-0.3, -0.1);
+    // approach: done with the tool lowered and its contact point at the block.
+    let mut plant = Plant {
+        block,
+        radius: 0.025,
+        mu: 0.3,
+    };
+    let mut ctl = Approach::new(hook, right, InteractParams::default());
+    let mut tool = Pose2::new(0.30, -0.25, 0.0);
+    let mut height = 0.02;
+    let mut done = false;
+    for k in 0..20_000 {
+        let cmd = ctl.step(&InteractInput {
+            t: k as f64 * DT,
+            tool,
+            height,
+            block: Some(plant.block),
+            goal,
+        });
+        height = cmd.height;
+        if height < 0.03 {
+            plant.step(&hook, &tool, &cmd.tool);
+        }
+        tool = cmd.tool;
+        if cmd.status == Status::Done {
+            done = true;
+            break;
+        }
+    }
+    assert!(done, "approach finished");
+    assert!(
+        (height - 0.02).abs() <= 0.002,
+        "lowered to within 2 mm: {height}"
+    );
+    assert!(
+        plant.block.distance(block) < 0.002,
+        "the approach did not disturb the block"
+    );
+    // pass: the block to the hand-over point both arms reach.
+    let h = handover_point(plant.block, (right, 0.5), (left, 0.5), 0.08).unwrap();
+    let mut pass = Pass::new(hook, right, h, InteractParams::default());
+    let mut status = Status::Running;
+    for k in 0..30_000 {
+        let cmd = pass.step(&InteractInput {
+            t: k as f64 * DT,
+            tool,
+            height,
+            block: Some(plant.block),
+            goal,
+        });
+        height = cmd.height;
+        if height < 0.03 {
+            plant.step(&hook, &tool, &cmd.tool);
+        }
+        tool = cmd.tool;
+        status = cmd.status;
+        if status != Status::Running {
+            break;
+        }
+    }
+    assert_eq!(status, Status::Done);
+    assert!(plant.block.distance(h) < 0.005);
+    assert!(
+        plant.block.distance(left) <= 0.42 + 0.005,
+        "now within the left arm's reach"
+    );
+}

@@ -215,6 +215,12 @@ impl Interact {
         best.map(|(_, f)| f)
     }
 
+    /// `true` once the tool is behind the block, lowered (to within 2 mm of its grasp height),
+    /// and pushing.
+    pub fn is_pushing(&self) -> bool {
+        self.phase == Phase::Push
+    }
+
     /// The current phase's name (for status displays and logs).
     pub fn phase_name(&self) -> &'static str {
         match self.phase {

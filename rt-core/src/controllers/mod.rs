@@ -2,7 +2,9 @@
 //! `step(&mut self, &Input) -> Output`: time and observations come in, a planar tool-pose target
 //! (plus height and gripper command) and a status go out. No clock, no I/O, no allocation.
 
+pub mod approach_pass;
 pub mod interact;
+pub mod primitives;
 
 use crate::Pose2;
 
