@@ -116,6 +116,8 @@ enum BenchCommand {
     /// The sending side of `bench bus` (started by it as a second process).
     #[command(hide = true)]
     BusPeer(bench::bus::PeerArgs),
+    /// The controllers' step() cost (interact now; stepping with issue #3).
+    Controllers(bench::controllers::ControllerArgs),
     /// The hard loop's timing (not built yet: issue #6).
     Loop,
     /// The jerk limiter against Ruckig on seeded cases, and its per-cycle cost.
@@ -162,6 +164,7 @@ fn main() -> ExitCode {
         Command::Bench { command } => match command {
             BenchCommand::Bus(args) => bench::bus::run(&args),
             BenchCommand::BusPeer(args) => bench::bus::peer(&args),
+            BenchCommand::Controllers(args) => bench::controllers::run(&args),
             BenchCommand::Loop => return not_built("bench loop", 6),
             BenchCommand::Limiter(args) => bench::limiter::run(&args),
             BenchCommand::E2e => return not_built("bench e2e", 10),

@@ -458,3 +458,16 @@ fn bench_limiter_prints_the_promised_keys() {
     assert!(json["max_violation"].as_f64().unwrap() <= 1e-9, "{json}");
     assert_eq!(json["settle_rate"].as_f64().unwrap(), 1.0, "{json}");
 }
+
+#[test]
+fn bench_controllers_prints_the_interact_figures() {
+    let out = Command::new(CORVID)
+        .args(["bench", "controllers", "--cycles", "2000", "--json"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    let json: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    assert!(json["interact_p99_ns"].as_u64().unwrap() > 0, "{json}");
+    assert_eq!(json["cases"].as_array().unwrap().len(), 3);
+}

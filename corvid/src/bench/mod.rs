@@ -2,6 +2,7 @@
 //! VM, so what is reported is percentiles and ratios measured side by side in one run).
 
 pub mod bus;
+pub mod controllers;
 pub mod limiter;
 pub mod stats;
 
