@@ -305,37 +305,25 @@ pub fn plan(start: Kin, vlo: f64, vhi: f64, amax: f64, j: f64) -> Profile {
     br.sort_unstable_by(f64::total_cmp);
 
     let mut best: Option<(f64, f64)> = None; // (duration, vp)
-    let mut consider = |vp: f64| {
+    let consider = |best: &mut Option<(f64, f64)>, vp: f64| {
         let t = through_pt(start, vp, amax, j).1;
         if best.is_none_or(|(bt, _)| t < bt) {
-            best = Some((t, vp));
+            *best = Some((t, vp));
         }
     };
-    let mut prev_v = br[0];
-    let mut prev_f = f(prev_v);
-    let f_lo = prev_f; // S(vlo) − d: reused for the cruise below
-    if prev_f == 0.0 {
-        consider(prev_v);
+    let f_lo = f(br[0]); // S(vlo) − d: reused for the cruise below
+    if f_lo == 0.0 {
+        consider(&mut best, br[0]);
     }
-    let mut f_hi = prev_f;
+    let mut last = (br[0], f_lo);
     for w in 0..n - 1 {
-        let (lo, hi) = (br[w], br[w + 1]);
-        if hi - lo <= 0.0 {
-            continue;
+        if br[w + 1] > br[w] {
+            last = scan(&f, last, br[w + 1], SAMPLES_PER_PIECE, &mut |v| {
+                consider(&mut best, v)
+            });
         }
-        for s in 1..=SAMPLES_PER_PIECE {
-            let v = lo + (hi - lo) * s as f64 / SAMPLES_PER_PIECE as f64;
-            let fv = f(v);
-            if fv == 0.0 {
-                consider(v);
-            } else if prev_f * fv < 0.0 {
-                consider(illinois(&f, prev_v, prev_f, v, fv));
-            }
-            prev_v = v;
-            prev_f = fv;
-        }
-        f_hi = prev_f;
     }
+    let f_hi = last.1;
     // The dip family, over the whole acceleration range. Its profiles never turn the velocity
     // round, so they can only win where the best peak-velocity root does not either: its peak
     // lies between the velocity reached by ramping the acceleration to zero and the target's.
@@ -355,44 +343,14 @@ pub fn plan(start: Kin, vlo: f64, vhi: f64, amax: f64, j: f64) -> Profile {
         const DIP_SAMPLES: usize = 4;
         let (lo, hi) = (start.a.min(0.0), start.a.max(0.0));
         if hi > lo {
-            let mut prev_x = lo;
-            let mut prev_g = g(prev_x);
-            for s in 1..=DIP_SAMPLES {
-                let x = lo + (hi - lo) * s as f64 / DIP_SAMPLES as f64;
-                let gx = g(x);
-                if gx == 0.0 {
-                    consider_dip(x);
-                } else if prev_g * gx < 0.0 {
-                    consider_dip(illinois(&g, prev_x, prev_g, x, gx));
-                }
-                prev_x = x;
-                prev_g = gx;
-            }
+            scan(&g, (lo, g(lo)), hi, DIP_SAMPLES, &mut consider_dip);
         }
     }
     // Safety net: nothing found although the target can be reached (a piece held two roots
     // between its samples): scan densely. Rare; costs time, never correctness.
     if best.is_none() && best_dip.is_none() && vlo < 0.0 && vhi > 0.0 && f_lo * f_hi > 0.0 {
         const DENSE: usize = 48;
-        let mut prev_v = vlo;
-        let mut prev_f = f_lo;
-        for s in 1..=DENSE {
-            let v = vlo + (vhi - vlo) * s as f64 / DENSE as f64;
-            let fv = f(v);
-            if prev_f * fv <= 0.0 {
-                let root = if fv == 0.0 {
-                    v
-                } else {
-                    illinois(&f, prev_v, prev_f, v, fv)
-                };
-                let t = through_pt(start, root, amax, j).1;
-                if best.is_none_or(|(bt, _)| t < bt) {
-                    best = Some((t, root));
-                }
-            }
-            prev_v = v;
-            prev_f = fv;
-        }
+        scan(&f, (vlo, f_lo), vhi, DENSE, &mut |v| consider(&mut best, v));
     }
     // Cruise at a bound when even the fastest peak falls short.
     // S(bound) − d is known from the scan; only a bound the target lies beyond is evaluated.
@@ -519,6 +477,29 @@ pub fn stretch(
         prev_h = hv;
     }
     None
+}
+
+/// Walks `f` from `(x0, f(x0))` to `x1` in `steps` equal steps, handing `root` every sampled
+/// zero and every sign change refined to a root; returns the last sample.
+fn scan(
+    f: &impl Fn(f64) -> f64,
+    (x0, f0): (f64, f64),
+    x1: f64,
+    steps: usize,
+    root: &mut impl FnMut(f64),
+) -> (f64, f64) {
+    let (mut px, mut pf) = (x0, f0);
+    for s in 1..=steps {
+        let x = x0 + (x1 - x0) * s as f64 / steps as f64;
+        let fx = f(x);
+        if fx == 0.0 {
+            root(x);
+        } else if pf * fx < 0.0 {
+            root(illinois(f, px, pf, x, fx));
+        }
+        (px, pf) = (x, fx);
+    }
+    (px, pf)
 }
 
 /// `true` when a dip profile keeps the velocity within `[vlo, vhi]` (it is monotone after the
