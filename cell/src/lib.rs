@@ -255,6 +255,18 @@ pub struct Tool {
 }
 
 impl Tool {
+    /// The tool's model for a block of `block_radius` (rt-core's geometric reading; vision-in
+    /// computes the same from images).
+    pub fn model(&self, block_radius: f64) -> Result<rt_core::ToolModel, rt_core::ToolModelError> {
+        let pts = |p: &[[f64; 2]]| -> Vec<rt_core::Vec2> {
+            p.iter().map(|&[x, y]| rt_core::Vec2::new(x, y)).collect()
+        };
+        let main = pts(&self.polyline);
+        let branches: Vec<Vec<rt_core::Vec2>> = self.branches.iter().map(|b| pts(b)).collect();
+        let refs: Vec<&[rt_core::Vec2]> = branches.iter().map(Vec::as_slice).collect();
+        rt_core::ToolModel::from_polyline(&main, &refs, self.width, block_radius)
+    }
+
     /// Number of straight segments (main polyline plus branches).
     pub fn segment_count(&self) -> usize {
         let main = self.polyline.len().saturating_sub(1);
@@ -590,6 +602,16 @@ mod tests {
         let too_fast = EXAMPLE_CELL.replacen("joint_velocity = [2.0", "joint_velocity = [9.0", 1);
         let e = Cell::from_toml_str(&too_fast).unwrap_err().to_string();
         assert!(e.contains("exceeds safety.joint_speed_max"), "{e}");
+    }
+
+    #[test]
+    fn every_tool_of_the_cell_has_a_model() {
+        let cell = Cell::from_toml_str(EXAMPLE_CELL).unwrap();
+        for tool in &cell.tools {
+            let m = tool.model(cell.block.radius).unwrap();
+            assert_eq!(m.segments.len(), tool.segment_count(), "{}", tool.name);
+            assert!(!m.key_points.is_empty(), "{}", tool.name);
+        }
     }
 
     #[test]

@@ -4,6 +4,7 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
+use corvid_cell::Cell;
 use rt_core::controllers::interact::{Interact, InteractInput, InteractParams};
 use rt_core::rng::SplitMix64;
 use rt_core::{Pose2, ToolModel, Vec2};
@@ -18,41 +19,35 @@ pub struct ControllerArgs {
     /// Cycles timed per tool.
     #[arg(long, default_value_t = 50_000)]
     pub cycles: usize,
+    /// Cell file (default: the built-in paper cell).
+    #[arg(long)]
+    pub cell: Option<std::path::PathBuf>,
     /// Print one JSON object on the last line.
     #[arg(long)]
     pub json: bool,
 }
 
-fn tools() -> Vec<(&'static str, ToolModel)> {
-    let v = |x, y| Vec2::new(x, y);
-    let up = [v(0.18, 0.0), v(0.24, 0.05)];
-    let down = [v(0.18, 0.0), v(0.24, -0.05)];
-    vec![
-        (
-            "stick",
-            ToolModel::from_polyline(&[v(0.0, 0.0), v(0.28, 0.0)], &[], 0.02, 0.025),
-        ),
-        (
-            "hook",
-            ToolModel::from_polyline(
-                &[v(0.0, 0.0), v(0.24, 0.0), v(0.24, 0.09)],
-                &[],
-                0.02,
-                0.025,
-            ),
-        ),
-        (
-            "y-hook",
-            ToolModel::from_polyline(&[v(0.0, 0.0), v(0.18, 0.0)], &[&up, &down], 0.02, 0.025),
-        ),
-    ]
-    .into_iter()
-    .map(|(n, m)| (n, m.expect("the cell's tools are valid")))
-    .collect()
+/// The cell's tools (the built-in paper cell unless `--cell` is given).
+fn tools(cell: &Cell) -> Result<Vec<(String, ToolModel)>, Box<dyn std::error::Error>> {
+    cell.tools
+        .iter()
+        .map(|t| {
+            Ok((
+                t.name.clone(),
+                t.model(cell.block.radius)
+                    .map_err(|e| format!("tool {:?}: {e}", t.name))?,
+            ))
+        })
+        .collect()
 }
 
 pub fn run(args: &ControllerArgs) -> CmdResult {
-    let base = Vec2::new(0.40, -0.42);
+    let cell = Cell::load_or_default(args.cell.as_deref())?;
+    let base = cell
+        .arms
+        .get("right")
+        .or_else(|| cell.arms.values().next())
+        .map_or(Vec2::new(0.40, -0.42), |a| Vec2::new(a.base[0], a.base[1]));
     let mut rows = Vec::new();
     let mut all = Vec::new();
     println!("controller step() cost, ns (block moving every cycle, every phase visited)");
@@ -60,7 +55,7 @@ pub fn run(args: &ControllerArgs) -> CmdResult {
         "{:<10} {:<8} {:>7} {:>7} {:>7} {:>7} {:>8}",
         "controller", "tool", "N", "p50", "p99", "p99.9", "max"
     );
-    for (name, model) in tools() {
+    for (name, model) in tools(&cell)? {
         let mut rng = SplitMix64::new(7);
         let mut ctl = Interact::new(model, base, InteractParams::default());
         let mut tool = Pose2::new(0.30, -0.25, 1.0);
